@@ -1,0 +1,6 @@
+"""Complete closed loops (layer 5), one module a scenario, and the registry the
+command line dispatches on (the ``diagram:`` field of a scenario YAML)."""
+
+DIAGRAMS = {
+    "free_camera": "drake_vs.diagrams.free_camera",
+}

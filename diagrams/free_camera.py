@@ -1,0 +1,308 @@
+"""The chapter's kinematic closed loop: a free-flying camera servoing on four points.
+
+camera → projector → (interaction estimator | pose features) → controller → camera,
+for the schemes ``ibvs_points`` (any L̂ mode), ``pbvs_cto`` (34.23) and
+``pbvs_cstar_tc`` (34.25). Load a scenario with ``load_scenario`` (YAML), build it with
+``build``, run it with ``simulate`` or, writing trace, summary and plots, ``run``.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.common.schema import Transform
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_vs.camera_model import PinholeCamera
+from drake_vs.control.status import ServoStatus
+from drake_vs.diagrams._scenario import (
+    check_finite_pose,
+    check_points_visible,
+    check_positive_number,
+    load_scenario_file,
+)
+from drake_vs.features.points import project_points
+from drake_vs.interaction.analytic import INTERACTION_MODES
+from drake_vs.reporting.trace import Trace, write_summary
+from drake_vs.spatial import theta_u_from_rotation
+from drake_vs.systems import (
+    FreeFlyingCamera,
+    InteractionMatrixEstimator,
+    PointProjector,
+    PoseFeatures,
+    VisualServoController,
+)
+
+SCHEMES = ("ibvs_points", "pbvs_cto", "pbvs_cstar_tc")
+
+_SQUARE = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]]
+
+
+@dataclasses.dataclass
+class CameraIntrinsics:
+    """A pinhole camera as Drake's CameraInfo(width, height, fov_y) builds it."""
+
+    width: int = 640
+    height: int = 480
+    fov_y_deg: float = 60.0
+
+    def Build(self):
+        return PinholeCamera.FromFovY(self.width, self.height, self.fov_y_deg)
+
+
+@dataclasses.dataclass
+class Scenario:
+    """A free-flying camera scenario (see diagrams/free_camera_*.yaml).
+
+    Poses: X_CO_* are the target in the camera frame (ᶜM_o); the world frame is the
+    initial camera frame unless X_WC_initial says otherwise. A run stops when
+    ‖e‖ < stop_error (``converged``), after max_steps steps (``max_steps``), when a
+    feature is lost (``features_lost``) or when a depth exceeds
+    divergence_depth_ratio × the largest initial or desired depth, or a value
+    stops being finite (``diverged``).
+    """
+
+    diagram: str = "free_camera"
+    scheme: str = "ibvs_points"
+    interaction: str = "current"
+    gain: float = 0.5
+    period: float = 0.04
+    max_steps: int = 1000
+    stop_error: float = 1e-6
+    target_points: list[list[float]] = dataclasses.field(
+        default_factory=lambda: [list(p) for p in _SQUARE])
+    X_CO_initial: Transform = dataclasses.field(default_factory=Transform)
+    X_CO_desired: Transform = dataclasses.field(default_factory=Transform)
+    X_WC_initial: Transform = dataclasses.field(default_factory=Transform)
+    camera: CameraIntrinsics = dataclasses.field(default_factory=CameraIntrinsics)
+    max_linear_speed: float = math.inf
+    max_angular_speed: float = math.inf
+    divergence_depth_ratio: float = 20.0
+
+
+def load_scenario(*, filename=None, data=None):
+    """Loads a Scenario from a YAML file or string."""
+    return load_scenario_file(Scenario, filename=filename, data=data)
+
+
+@dataclasses.dataclass
+class _Resolved:
+    """The scenario as the build needs it, validated."""
+
+    p_OP: np.ndarray
+    X_CO_initial: RigidTransform
+    X_CdO: RigidTransform
+    X_WC_initial: RigidTransform
+    camera: PinholeCamera
+
+
+def validate(scenario):
+    """Checks every field; raises ValueError naming the first bad one."""
+    if scenario.diagram != "free_camera":
+        raise ValueError(f"diagram: expected 'free_camera', got {scenario.diagram!r}")
+    if scenario.scheme not in SCHEMES:
+        raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of {SCHEMES}")
+    if scenario.interaction not in INTERACTION_MODES:
+        raise ValueError(f"interaction: unknown {scenario.interaction!r};"
+                         f" expected one of {INTERACTION_MODES}")
+    for name in ("gain", "period", "divergence_depth_ratio"):
+        check_positive_number(name, getattr(scenario, name))
+    for name in ("max_linear_speed", "max_angular_speed"):
+        value = getattr(scenario, name)
+        if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
+            raise ValueError(f"{name}: must be positive (or .inf), got {value!r}")
+    if not (isinstance(scenario.max_steps, int) and scenario.max_steps >= 1):
+        raise ValueError(f"max_steps: must be an integer ≥ 1, got {scenario.max_steps!r}")
+    if not (isinstance(scenario.stop_error, (int, float)) and scenario.stop_error >= 0):
+        raise ValueError(f"stop_error: must be ≥ 0, got {scenario.stop_error!r}")
+    try:
+        p_OP = np.array(scenario.target_points, dtype=float)
+    except ValueError:
+        raise ValueError("target_points: every point needs 3 coordinates") from None
+    if p_OP.ndim != 2 or p_OP.shape[1] != 3:
+        raise ValueError(f"target_points: expected a list of [x, y, z], got shape {p_OP.shape}")
+    if scenario.scheme == "ibvs_points" and p_OP.shape[0] < 3:
+        raise ValueError(f"target_points: IBVS of 6 dof needs at least 3 points "
+                         f"(k ≥ 6 features), got {p_OP.shape[0]}")
+    if not np.all(np.isfinite(p_OP)):
+        raise ValueError("target_points: values must be finite")
+    try:
+        camera = scenario.camera.Build()
+    except ValueError as e:
+        raise ValueError(f"camera: {e}") from None
+    X_CO_initial = check_finite_pose("X_CO_initial", scenario.X_CO_initial)
+    X_CdO = check_finite_pose("X_CO_desired", scenario.X_CO_desired)
+    X_WC_initial = check_finite_pose("X_WC_initial", scenario.X_WC_initial)
+    check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), p_OP, camera)
+    check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), p_OP, camera)
+    return _Resolved(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera)
+
+
+def build(scenario):
+    """Returns the closed-loop Diagram of ``scenario``.
+
+    Exported outputs: ``camera_twist``, ``applied_camera_twist``, ``status``,
+    ``error``, ``features`` (the scheme's s), ``desired_features``,
+    ``condition_number``, ``X_WC``, ``X_CO``, ``image_points`` (the projected
+    target points, normalised), ``depths``, ``visibility``.
+    """
+    r = validate(scenario)
+    X_WO = r.X_WC_initial.multiply(r.X_CO_initial)
+    builder = DiagramBuilder()
+    camera = builder.AddNamedSystem("camera", FreeFlyingCamera(
+        period=scenario.period, X_WC_initial=r.X_WC_initial,
+        max_linear_speed=scenario.max_linear_speed,
+        max_angular_speed=scenario.max_angular_speed))
+    projector = builder.AddNamedSystem("projector", PointProjector(
+        p_OP=r.p_OP, X_WO=X_WO, camera=r.camera))
+    builder.Connect(camera.GetOutputPort("X_WC"), projector.GetInputPort("X_WC"))
+
+    if scenario.scheme == "ibvs_points":
+        s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+        features = projector.GetOutputPort("features")
+        desired = builder.AddNamedSystem(
+            "desired_features", ConstantVectorSource(s_star)).get_output_port()
+        estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
+            mode=scenario.interaction, desired_features=s_star, desired_depths=Z_star))
+        builder.Connect(features, estimator.GetInputPort("features"))
+        builder.Connect(projector.GetOutputPort("depths"), estimator.GetInputPort("depths"))
+    else:
+        estimator = builder.AddNamedSystem("pose_features", PoseFeatures(
+            feature=scenario.scheme[len("pbvs_"):], X_CdO=r.X_CdO))
+        builder.Connect(projector.GetOutputPort("X_CO"), estimator.GetInputPort("X_CO"))
+        features = estimator.GetOutputPort("features")
+        desired = estimator.GetOutputPort("desired_features")
+
+    controller = builder.AddNamedSystem("controller", VisualServoController(
+        num_features=features.size(), gain=scenario.gain, period=scenario.period,
+        num_visibility_flags=projector.num_points,
+        convergence_threshold=scenario.stop_error))
+    builder.Connect(features, controller.GetInputPort("features"))
+    builder.Connect(desired, controller.GetInputPort("desired_features"))
+    for name in ("interaction_matrix_pinv", "condition_number"):
+        builder.Connect(estimator.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(projector.GetOutputPort("visibility"), controller.GetInputPort("visibility"))
+    builder.Connect(controller.GetOutputPort("camera_twist"),
+                    camera.GetInputPort("camera_twist"))
+
+    for port in (controller.GetOutputPort("camera_twist"),
+                 camera.GetOutputPort("applied_camera_twist"),
+                 controller.GetOutputPort("status"), controller.GetOutputPort("error")):
+        builder.ExportOutput(port, port.get_name())
+    builder.ExportOutput(features, "features")
+    builder.ExportOutput(desired, "desired_features")
+    builder.ExportOutput(estimator.GetOutputPort("condition_number"), "condition_number")
+    builder.ExportOutput(camera.GetOutputPort("X_WC"), "X_WC")
+    builder.ExportOutput(projector.GetOutputPort("X_CO"), "X_CO")
+    builder.ExportOutput(projector.GetOutputPort("features"), "image_points")
+    builder.ExportOutput(projector.GetOutputPort("depths"), "depths")
+    builder.ExportOutput(projector.GetOutputPort("visibility"), "visibility")
+    diagram = builder.Build()
+    diagram.set_name(f"free_camera_{scenario.scheme}")
+    return diagram
+
+
+def trace_columns(num_features, num_points):
+    """The trace's columns: ViSP's row layout, then status, conditioning, the
+    target points in pixels (u_i, v_i) and their depths."""
+    return (
+        ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
+         "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
+        + [f"s{i}" for i in range(num_features)]
+        + ["status", "condition_number"]
+        + [f"{c}{i}" for i in range(num_points) for c in ("u", "v")]
+        + [f"Z{i}" for i in range(num_points)]
+    )
+
+
+def simulate(scenario, diagram=None):
+    """Runs the loop step by step. Returns (Trace, summary dict).
+
+    Row k holds the pose after k periods, the features measured there and the twist
+    computed from them (applied over the next period), as in the ViSP traces.
+    """
+    r = validate(scenario)
+    diagram = diagram or build(scenario)
+    context = diagram.CreateDefaultContext()
+    simulator = Simulator(diagram, context)
+    port = {name: diagram.GetOutputPort(name) for name in (
+        "camera_twist", "status", "error", "features", "X_CO", "image_points",
+        "depths", "condition_number")}
+    num_features = port["features"].size()
+    num_points = r.p_OP.shape[0]
+    trace = Trace(trace_columns(num_features, num_points))
+    _, Z_initial = project_points(r.X_CO_initial.GetAsMatrix4(), r.p_OP)
+    _, Z_desired = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    depth_limit = scenario.divergence_depth_ratio * max(Z_initial.max(), Z_desired.max())
+
+    outcome = "max_steps"
+    simulator.Initialize()
+    for k in range(scenario.max_steps):
+        if k > 0:
+            simulator.AdvanceTo(k * scenario.period)
+        simulator.AdvancePendingEvents()  # The controller samples at t_k.
+        X_CO = port["X_CO"].Eval(context)
+        code = int(port["status"].Eval(context)[0])
+        e = port["error"].Eval(context)
+        Z = port["depths"].Eval(context)
+        uv = r.camera.normalized_to_pixel(port["image_points"].Eval(context).reshape(-1, 2))
+        row = np.concatenate([
+            [k, context.get_time()], port["camera_twist"].Eval(context),
+            [np.sqrt(e @ e)], X_CO.translation(),
+            theta_u_from_rotation(X_CO.rotation().matrix()),
+            port["features"].Eval(context),
+            [code], port["condition_number"].Eval(context), uv.ravel(), Z])
+        trace.append(row)
+        if code == ServoStatus.CONVERGED:
+            outcome = "converged"
+            break
+        if code == ServoStatus.FEATURES_LOST:
+            outcome = "features_lost"
+            break
+        if not np.all(np.isfinite(row)) or Z.max() > depth_limit:
+            outcome = "diverged"
+            break
+    last = trace.data[-1]
+    e_norm = trace["e_norm"]
+    summary = {
+        "diagram": scenario.diagram, "scheme": scenario.scheme,
+        "interaction": scenario.interaction if scenario.scheme == "ibvs_points" else None,
+        "status": outcome, "steps": len(trace),
+        "final_time": float(last[1]), "initial_error": float(e_norm[0]),
+        "final_error": float(e_norm[-1]),
+        "min_depth": float(trace[[f"Z{i}" for i in range(num_points)]].min()),
+        "max_depth": float(trace[[f"Z{i}" for i in range(num_points)]].max()),
+    }
+    return trace, summary
+
+
+def run(scenario, out_dir, *, meshcat=False):
+    """Simulates ``scenario`` and writes trace.csv, summary.json and plots.png into
+    ``out_dir``. Returns the summary."""
+    import os
+    import time
+
+    from drake_vs.reporting.plots import plot_servo_run
+
+    if meshcat:
+        raise ValueError("--meshcat: the free_camera loop has no 3-D scene to draw;"
+                         " its plots.png shows the camera path")
+    os.makedirs(out_dir, exist_ok=True)
+    start = time.perf_counter()
+    trace, summary = simulate(scenario)
+    summary["wall_time_s"] = time.perf_counter() - start
+    trace.write_csv(os.path.join(out_dir, "trace.csv"))
+    write_summary(os.path.join(out_dir, "summary.json"), summary)
+    r = validate(scenario)
+    s_star, _ = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    plot_servo_run(
+        trace, desired_pixels=r.camera.normalized_to_pixel(s_star.reshape(-1, 2)),
+        image_size=(r.camera.width, r.camera.height), X_CdO=r.X_CdO.GetAsMatrix4(),
+        path=os.path.join(out_dir, "plots.png"),
+        title=f"{scenario.scheme}"
+        + (f" ({scenario.interaction})" if scenario.scheme == "ibvs_points" else "")
+        + f": {summary['status']} after {summary['steps']} steps")
+    return summary

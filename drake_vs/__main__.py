@@ -1,0 +1,7 @@
+"""``python -m drake_vs run SCENARIO.yaml --out DIR``."""
+
+import sys
+
+from drake_vs.cli import main
+
+sys.exit(main())

@@ -1,0 +1,91 @@
+"""Pinhole camera model: pixel ↔ normalised image coordinates (34.7).
+
+Drake's camera frame C has +X right, +Y down and +Z along the optical axis, the
+chapter's frame, so x = X/Z = (u − c_u)/f_x and y = Y/Z = (v − c_v)/f_y.
+"""
+
+import dataclasses
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class PinholeCamera:
+    """Intrinsics of an undistorted pinhole camera, in pixels.
+
+    Attributes:
+        width, height: image size in pixels.
+        focal_x, focal_y: focal lengths f_x, f_y in pixels.
+        center_x, center_y: the principal point (c_u, c_v) in pixels.
+    """
+
+    width: int
+    height: int
+    focal_x: float
+    focal_y: float
+    center_x: float
+    center_y: float
+
+    def __post_init__(self):
+        for name in ("width", "height", "focal_x", "focal_y"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"PinholeCamera.{name} must be positive, got {value}")
+        for name in ("center_x", "center_y"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"PinholeCamera.{name} must be finite")
+
+    @staticmethod
+    def FromCameraInfo(info):
+        """Builds the model from a ``pydrake.systems.sensors.CameraInfo``."""
+        return PinholeCamera(
+            width=info.width(), height=info.height(),
+            focal_x=info.focal_x(), focal_y=info.focal_y(),
+            center_x=info.center_x(), center_y=info.center_y(),
+        )
+
+    @staticmethod
+    def FromFovY(width, height, fov_y_deg):
+        """Builds the model the way Drake's ``CameraInfo(width, height, fov_y)`` does."""
+        from pydrake.systems.sensors import CameraInfo
+
+        if not (0.0 < fov_y_deg < 180.0):
+            raise ValueError(f"camera fov_y_deg must be in (0, 180), got {fov_y_deg}")
+        return PinholeCamera.FromCameraInfo(
+            CameraInfo(int(width), int(height), np.radians(fov_y_deg)))
+
+    def ToCameraInfo(self):
+        """Returns the equivalent ``pydrake.systems.sensors.CameraInfo``."""
+        from pydrake.systems.sensors import CameraInfo
+
+        return CameraInfo(
+            width=self.width, height=self.height,
+            focal_x=self.focal_x, focal_y=self.focal_y,
+            center_x=self.center_x, center_y=self.center_y,
+        )
+
+    def pixel_to_normalized(self, uv):
+        """Maps pixel coordinates (..., 2) to normalised coordinates (..., 2)."""
+        uv = np.asarray(uv, dtype=float)
+        return np.stack(
+            [(uv[..., 0] - self.center_x) / self.focal_x,
+             (uv[..., 1] - self.center_y) / self.focal_y],
+            axis=-1,
+        )
+
+    def normalized_to_pixel(self, xy):
+        """Maps normalised coordinates (..., 2) to pixel coordinates (..., 2)."""
+        xy = np.asarray(xy, dtype=float)
+        return np.stack(
+            [self.center_x + self.focal_x * xy[..., 0],
+             self.center_y + self.focal_y * xy[..., 1]],
+            axis=-1,
+        )
+
+    def contains_normalized(self, xy):
+        """True where normalised points (..., 2) fall inside the image."""
+        uv = self.normalized_to_pixel(xy)
+        return (
+            (uv[..., 0] >= 0.0) & (uv[..., 0] <= self.width)
+            & (uv[..., 1] >= 0.0) & (uv[..., 1] <= self.height)
+        )

@@ -1,0 +1,50 @@
+"""The control law v_c = −λ L̂⁺ e (34.5) and the pseudo-inverse it uses."""
+
+import numpy as np
+
+# Singular values below DEFAULT_RCOND × the largest are treated as zero, as ViSP does.
+DEFAULT_RCOND = 1e-6
+
+
+def pseudo_inverse(L, rcond=DEFAULT_RCOND):
+    """Moore–Penrose pseudo-inverse by SVD, for k > 6, k = 6 and k < 6.
+
+    Args:
+        L: (..., k, 6) matrices.
+        rcond: singular values below rcond × σ_max are dropped.
+
+    Returns:
+        L_pinv: (..., 6, k).
+        rank: (...,) number of singular values kept.
+        singular_values: (..., min(k, 6)), largest first.
+    """
+    L = np.asarray(L, dtype=float)
+    U, sv, Vt = np.linalg.svd(L, full_matrices=False)
+    keep = sv > rcond * sv[..., :1]
+    inv_sv = np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)
+    L_pinv = np.swapaxes(Vt, -1, -2) @ (inv_sv[..., :, None] * np.swapaxes(U, -1, -2))
+    return L_pinv, np.count_nonzero(keep, axis=-1), sv
+
+
+def servo_velocity(L_pinv, e, gain):
+    """v_c = −λ L̂⁺ e (34.5); shapes (..., 6, k), (..., k) → (..., 6)."""
+    return -np.asarray(gain)[..., None] * (np.asarray(L_pinv) @ np.asarray(e)[..., None])[..., 0]
+
+
+def saturate_twist(v_c, max_linear_speed=np.inf, max_angular_speed=np.inf):
+    """Scales v_c = (v, ω) uniformly, keeping its direction, so that ‖v‖ and ‖ω‖
+    stay within their limits.
+
+    Returns:
+        v_c_saturated: (..., 6).
+        scale: (...,) the factor applied, in (0, 1]; 1 means no saturation.
+    """
+    v_c = np.asarray(v_c, dtype=float)
+    linear = np.linalg.norm(v_c[..., :3], axis=-1)
+    angular = np.linalg.norm(v_c[..., 3:], axis=-1)
+    with np.errstate(divide="ignore"):
+        scale = np.minimum(
+            1.0,
+            np.minimum(max_linear_speed / linear, max_angular_speed / angular),
+        )
+    return v_c * scale[..., None], scale

@@ -1,0 +1,50 @@
+"""One step of the servo law with its safeguards: what the controller system runs."""
+
+import typing
+
+import numpy as np
+
+from drake_vs.control.law import DEFAULT_RCOND, servo_velocity
+from drake_vs.control.status import ServoStatus
+
+
+class ServoCommand(typing.NamedTuple):
+    """The result of one control step: the twist v_c, the error e and the status."""
+
+    camera_twist: np.ndarray
+    error: np.ndarray
+    status: ServoStatus
+
+
+def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
+               convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND):
+    """v_c = −λ L̂⁺ (s − s*) for one sample, never returning a non-finite twist.
+
+    Args:
+        s, s_star: (k,) current and desired features.
+        L_pinv: (6, k) L̂⁺.
+        gain: λ > 0.
+        visible: optional flags, one per measured point; any 0 means features lost.
+        condition_number: optional cond(L̂); above ``max_condition_number`` (or not
+            finite) L̂ has lost rank and the status is SINGULAR.
+        convergence_threshold: status CONVERGED when ‖e‖ is below it.
+
+    Returns:
+        ServoCommand. The twist is zero when features are lost or when it would not
+        be finite, and the error is zeroed where it is not finite. A rank-deficient
+        L̂ still gets the pseudo-inverse's minimum-norm command (with status
+        SINGULAR): that is what the pseudo-inverse is for, and the chapter's
+        L̂ = (L_e + L_e*)/2 at a 90° rotation is such a case.
+    """
+    e = np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float)
+    zero = np.zeros(6)
+    if not np.all(np.isfinite(e)) or (visible is not None and np.any(np.asarray(visible) < 0.5)):
+        return ServoCommand(zero, np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
+    v = servo_velocity(L_pinv, e, gain)
+    if not np.all(np.isfinite(v)):
+        return ServoCommand(zero, e, ServoStatus.SINGULAR)
+    if np.sqrt(e @ e) < convergence_threshold:
+        return ServoCommand(v, e, ServoStatus.CONVERGED)
+    if condition_number is not None and not (condition_number <= max_condition_number):
+        return ServoCommand(v, e, ServoStatus.SINGULAR)
+    return ServoCommand(v, e, ServoStatus.OK)

@@ -1,0 +1,59 @@
+"""Image-point features: values and the interaction matrix L_x of (34.12).
+
+A set of N points is the feature vector s = (x_1, y_1, …, x_N, y_N) in normalised
+coordinates, and L_x stacks the 2×6 matrices of the points row pair by row pair,
+the order ViSP uses. Everything broadcasts over leading batch axes.
+"""
+
+import numpy as np
+
+
+def project_points(X_CO, p_OP):
+    """Projects the target points through a perspective camera.
+
+    Args:
+        X_CO: (..., 4, 4) pose of the object frame O in the camera frame C.
+        p_OP: (N, 3) points of the target, in O.
+
+    Returns:
+        s: (..., 2N) normalised coordinates (x_1, y_1, …), x = X/Z, y = Y/Z.
+        Z: (..., N) depth of each point in C. Where Z ≤ 0 the point is behind the
+        camera and its s entries are set to 0 (never inf or NaN); test Z.
+    """
+    X_CO = np.asarray(X_CO, dtype=float)
+    p_OP = np.asarray(p_OP, dtype=float)
+    p_CP = np.einsum("...ij,nj->...ni", X_CO[..., :3, :3], p_OP) + X_CO[..., None, :3, 3]
+    Z = p_CP[..., 2]
+    in_front = Z > 0.0
+    safe_Z = np.where(in_front, Z, 1.0)
+    xy = np.where(in_front[..., None], p_CP[..., :2] / safe_Z[..., None], 0.0)
+    return xy.reshape(xy.shape[:-2] + (-1,)), Z
+
+
+def point_interaction_matrix(s, Z):
+    """Returns L_x (34.12) stacked for N points: shape (..., 2N, 6).
+
+    Args:
+        s: (..., 2N) normalised coordinates (x_1, y_1, …).
+        Z: (..., N) depths, or a scalar used for every point.
+
+    Rows 2i and 2i+1 are
+    [−1/Z, 0, x/Z, xy, −(1 + x²), y] and [0, −1/Z, y/Z, 1 + y², −xy, −x].
+    """
+    s = np.asarray(s, dtype=float)
+    xy = s.reshape(s.shape[:-1] + (-1, 2))
+    x = xy[..., 0]
+    y = xy[..., 1]
+    inv_Z = 1.0 / np.broadcast_to(np.asarray(Z, dtype=float), x.shape)
+    L = np.zeros(x.shape + (2, 6))
+    L[..., 0, 0] = -inv_Z
+    L[..., 0, 2] = x * inv_Z
+    L[..., 0, 3] = x * y
+    L[..., 0, 4] = -(1.0 + x * x)
+    L[..., 0, 5] = y
+    L[..., 1, 1] = -inv_Z
+    L[..., 1, 2] = y * inv_Z
+    L[..., 1, 3] = 1.0 + y * y
+    L[..., 1, 4] = -x * y
+    L[..., 1, 5] = -x
+    return L.reshape(x.shape[:-1] + (-1, 6))

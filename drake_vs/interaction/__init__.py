@@ -1,0 +1,6 @@
+"""Estimates L̂ of the interaction matrix (layer 2)."""
+
+from drake_vs.interaction.analytic import (
+    INTERACTION_MODES,
+    PointInteractionEstimator,
+)

@@ -1,0 +1,75 @@
+"""The chapter's three panels for a servo run (Figs. 34.2–34.4): image-plane point
+trajectories, the camera twist over time, the 3-D camera path."""
+
+import matplotlib
+
+matplotlib.use("Agg")  # Headless: runs write files, never open windows.
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u  # noqa: E402
+
+
+def camera_path_in_desired_frame(trace, X_CdO):
+    """The camera origin in the desired camera frame C*, from the trace's X_CO columns."""
+    t = trace[["X_CO_x", "X_CO_y", "X_CO_z"]]
+    R = rotation_from_theta_u(trace[["X_CO_tux", "X_CO_tuy", "X_CO_tuz"]])
+    X_CdC = np.asarray(X_CdO) @ inverse_pose(homogeneous(R, t))
+    return X_CdC[:, :3, 3]
+
+
+def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
+    """Writes the three panels to ``path`` (PNG).
+
+    Args:
+        trace: a Trace with columns t, vx…wz, X_CO_*, and u0, v0, u1, v1, … (pixels).
+        desired_pixels: (N, 2) desired pixel positions of the points.
+        image_size: (width, height) of the image in pixels.
+        X_CdO: 4×4 desired target pose in the camera frame.
+    """
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+    fig.suptitle(title)
+
+    ax = axes[0]
+    us, vs = trace.columns_with_prefix("u"), trace.columns_with_prefix("v")
+    for i, (u_name, v_name) in enumerate(zip(us, vs)):
+        u, v = trace[u_name], trace[v_name]
+        ax.plot(u, v, "-", color=f"C{i}", lw=1.5)
+        ax.plot(u[0], v[0], "o", color=f"C{i}", mfc="none", ms=8)
+    desired = np.asarray(desired_pixels)
+    ax.plot(desired[:, 0], desired[:, 1], "x", color="r", ms=10, mew=2, label="desired")
+    ax.set_xlim(0, image_size[0])
+    ax.set_ylim(image_size[1], 0)  # Image rows grow downwards.
+    ax.set_aspect("equal")
+    ax.set_xlabel("u (px)")
+    ax.set_ylabel("v (px)")
+    ax.set_title("image-plane trajectories (o start, x desired)")
+    ax.legend(loc="lower right")
+
+    ax = axes[1]
+    t = trace["t"]
+    for name, scale, style in (("vx", 100, "-"), ("vy", 100, "-"), ("vz", 100, "-"),
+                               ("wx", 180 / np.pi, "--"), ("wy", 180 / np.pi, "--"),
+                               ("wz", 180 / np.pi, "--")):
+        unit = "cm/s" if name.startswith("v") else "deg/s"
+        ax.plot(t, scale * trace[name], style, label=f"{name} ({unit})")
+    ax.set_xlabel("t (s)")
+    ax.set_title("camera twist v_c")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+    fig.delaxes(axes[2])
+    ax = fig.add_subplot(1, 3, 3, projection="3d")
+    p = 100 * camera_path_in_desired_frame(trace, X_CdO)
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], "b-")
+    ax.scatter(*p[0], color="b", marker="o", label="start")
+    ax.scatter(0, 0, 0, color="r", marker="x", s=60, label="desired")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_zlabel("z (cm)")
+    ax.set_title("camera path in the desired camera frame")
+    ax.legend()
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,103 @@
+"""The chapter's kinematic free-flying camera."""
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_vs.control.law import saturate_twist
+from drake_vs.spatial import homogeneous, se3_exp
+from drake_vs.systems._ports import (
+    check_period,
+    rigid_transform_value,
+    to_matrix,
+    to_rigid_transform,
+)
+
+_NUM_STATES = 13  # R_WC row-major (9), p_WC (3), time of the last update (1).
+
+
+class FreeFlyingCamera(LeafSystem):
+    """A camera frame that moves with the twist it is commanded, exactly.
+
+    .. pydrake_system::
+
+        name: FreeFlyingCamera
+        input_ports:
+        - camera_twist
+        output_ports:
+        - X_WC
+        - applied_camera_twist
+
+    ``camera_twist`` is v_c = (v, ω) in the camera frame C (linear first). It is held
+    over each period, as a zero-order hold does, and the camera moves by the exact
+    SE(3) exponential: X_WC(t) = X_WC(t_k) · exp((t − t_k) v̂_c) for t in
+    [t_k, t_k + period). The discrete state is X_WC(t_k), updated at every period;
+    ``X_WC`` is the pose at the context's time, so a controller sampling at t_k sees
+    the pose after k full periods, as ViSP's simulator does.
+
+    ``applied_camera_twist`` is the twist actually applied: the command with any
+    non-finite entry replaced by a zero twist, then scaled uniformly (direction kept)
+    to the optional speed limits. ``X_WC`` depends directly on ``camera_twist``;
+    connect it to a controller whose output is its state (VisualServoController).
+
+    Args:
+        period: control period in seconds (> 0).
+        X_WC_initial: initial camera pose.
+        max_linear_speed, max_angular_speed: optional limits (m/s, rad/s).
+    """
+
+    def __init__(self, *, period, X_WC_initial=RigidTransform(),
+                 max_linear_speed=np.inf, max_angular_speed=np.inf):
+        super().__init__()
+        self._period = check_period("FreeFlyingCamera period", period)
+        for name, value in (("max_linear_speed", max_linear_speed),
+                            ("max_angular_speed", max_angular_speed)):
+            if not value > 0:
+                raise ValueError(f"FreeFlyingCamera {name} must be positive, got {value}")
+        self._max_linear_speed = float(max_linear_speed)
+        self._max_angular_speed = float(max_angular_speed)
+        X0 = to_matrix(X_WC_initial)
+        initial = np.concatenate([X0[:3, :3].ravel(), X0[:3, 3], [0.0]])
+        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
+        self._applied_port = self.DeclareVectorOutputPort(
+            "applied_camera_twist", 6, self._CalcAppliedTwist,
+            prerequisites_of_calc={self._twist_port.ticket()})
+        self._pose_port = self.DeclareAbstractOutputPort(
+            "X_WC", rigid_transform_value, self._CalcPose,
+            prerequisites_of_calc={
+                self.time_ticket(), self.xd_ticket(), self._twist_port.ticket()})
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
+
+    def _applied_twist(self, context):
+        v_c = self._twist_port.Eval(context)
+        if not np.all(np.isfinite(v_c)):
+            return np.zeros(6)
+        if np.isinf(self._max_linear_speed) and np.isinf(self._max_angular_speed):
+            return v_c
+        return saturate_twist(v_c, self._max_linear_speed, self._max_angular_speed)[0]
+
+    def _CalcAppliedTwist(self, context, output):
+        output.SetFromVector(self._applied_twist(context))
+
+    def _pose_now(self, context):
+        x = context.get_discrete_state(self._state_index).value()
+        X_WCk = homogeneous(x[:9].reshape(3, 3), x[9:12])
+        elapsed = context.get_time() - x[12]
+        if elapsed == 0.0:
+            return X_WCk
+        return X_WCk @ se3_exp(self._applied_port.Eval(context), elapsed)
+
+    def _CalcPose(self, context, output):
+        output.set_value(to_rigid_transform(self._pose_now(context)))
+
+    def _Update(self, context, discrete_state):
+        X_WC = self._pose_now(context)
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
+            np.concatenate([X_WC[:3, :3].ravel(), X_WC[:3, 3], [context.get_time()]]))
+
+    def get_camera_twist_input_port(self):
+        return self._twist_port
+
+    def get_pose_output_port(self):
+        return self._pose_port

@@ -1,0 +1,101 @@
+"""The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), sampled periodically."""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_vs.control.law import DEFAULT_RCOND
+from drake_vs.control.servo import servo_step
+from drake_vs.control.status import ServoStatus
+from drake_vs.systems._ports import check_period, check_positive
+
+
+class VisualServoController(LeafSystem):
+    """Samples the features every period and holds the camera twist it computes.
+
+    .. pydrake_system::
+
+        name: VisualServoController
+        input_ports:
+        - features
+        - desired_features
+        - interaction_matrix_pinv
+        - visibility (optional)
+        - condition_number (optional)
+        output_ports:
+        - camera_twist
+        - error
+        - status
+
+    At t = k · period it reads s, s*, L̂⁺ (6×k, row-major) and computes
+    e = s − s* and v_c = −λ L̂⁺ e, held until the next sample. Its outputs are its
+    state, so a loop through the controller has no algebraic loop, and upstream
+    systems (a renderer) are evaluated once per period. ``camera_twist`` is
+    (v, ω) in the camera frame; ``status`` holds a ServoStatus code: the twist is
+    zero when ``visibility`` has a 0 or a feature is not finite (FEATURES_LOST) or
+    when it would not be finite (SINGULAR); SINGULAR also flags a
+    ``condition_number`` above ``max_condition_number`` (L̂ lost rank; the
+    pseudo-inverse command is kept); CONVERGED when ‖e‖ < ``convergence_threshold``.
+    The gain λ is numeric parameter 0 of the context.
+
+    Args:
+        num_features: k, the size of s.
+        gain: λ > 0.
+        period: sampling period in seconds (> 0).
+        num_visibility_flags: size of the ``visibility`` port (0 for none).
+        convergence_threshold: ‖e‖ below which the status is CONVERGED.
+        max_condition_number: cond(L̂) above which L̂ counts as singular.
+    """
+
+    def __init__(self, *, num_features, gain, period, num_visibility_flags=0,
+                 convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND):
+        super().__init__()
+        if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
+            raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
+        check_positive("gain", gain)
+        self._period = check_period("controller period", period)
+        if not convergence_threshold >= 0:
+            raise ValueError(f"convergence_threshold must be ≥ 0, got {convergence_threshold}")
+        k = int(num_features)
+        self._k = k
+        self._convergence_threshold = float(convergence_threshold)
+        self._max_condition_number = float(max_condition_number)
+        self._gain_index = self.DeclareNumericParameter(BasicVector([float(gain)]))
+        self._s_port = self.DeclareVectorInputPort("features", k)
+        self._s_star_port = self.DeclareVectorInputPort("desired_features", k)
+        self._L_pinv_port = self.DeclareVectorInputPort("interaction_matrix_pinv", 6 * k)
+        self._visibility_port = (
+            self.DeclareVectorInputPort("visibility", num_visibility_flags)
+            if num_visibility_flags > 0 else None)
+        self._cond_port = self.DeclareVectorInputPort("condition_number", 1)
+        self._twist_index = self.DeclareDiscreteState(6)
+        self._error_index = self.DeclareDiscreteState(k)
+        self._status_index = self.DeclareDiscreteState(
+            BasicVector([float(ServoStatus.OK)]))
+        self.DeclareStateOutputPort("camera_twist", self._twist_index)
+        self.DeclareStateOutputPort("error", self._error_index)
+        self.DeclareStateOutputPort("status", self._status_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
+
+    def set_gain(self, context, gain):
+        """Sets λ in ``context``."""
+        check_positive("gain", gain)
+        context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
+
+    def _Update(self, context, discrete_state):
+        visible = (self._visibility_port.Eval(context)
+                   if self._visibility_port is not None
+                   and self._visibility_port.HasValue(context) else None)
+        cond = (self._cond_port.Eval(context)[0]
+                if self._cond_port.HasValue(context) else None)
+        command = servo_step(
+            self._s_port.Eval(context), self._s_star_port.Eval(context),
+            self._L_pinv_port.Eval(context).reshape(6, self._k),
+            context.get_numeric_parameter(self._gain_index).GetAtIndex(0),
+            visible=visible, condition_number=cond,
+            convergence_threshold=self._convergence_threshold,
+            max_condition_number=self._max_condition_number)
+        discrete_state.get_mutable_vector(self._twist_index).SetFromVector(
+            command.camera_twist)
+        discrete_state.get_mutable_vector(self._error_index).SetFromVector(command.error)
+        discrete_state.get_mutable_vector(self._status_index).SetAtIndex(
+            0, float(command.status))
