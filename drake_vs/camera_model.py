@@ -49,6 +49,9 @@ class PinholeCamera:
         """Builds the model the way Drake's ``CameraInfo(width, height, fov_y)`` does."""
         from pydrake.systems.sensors import CameraInfo
 
+        for name, value in (("width", width), ("height", height)):
+            if not (value == int(value) and value > 0):
+                raise ValueError(f"camera {name} must be a positive integer, got {value}")
         if not (0.0 < fov_y_deg < 180.0):
             raise ValueError(f"camera fov_y_deg must be in (0, 180), got {fov_y_deg}")
         return PinholeCamera.FromCameraInfo(
@@ -83,9 +86,17 @@ class PinholeCamera:
         )
 
     def contains_normalized(self, xy):
-        """True where normalised points (..., 2) fall inside the image."""
-        uv = self.normalized_to_pixel(xy)
+        """True where normalised points (..., 2) fall inside the image.
+
+        Drake puts the centre of pixel (0, 0) at (u, v) = (0, 0), so the image
+        covers −0.5 ≤ u ≤ width − 0.5 and −0.5 ≤ v ≤ height − 0.5.
+        """
+        xy = np.asarray(xy, dtype=float)
+        x, y = xy[..., 0], xy[..., 1]
+        # The borders in normalised coordinates, so that no point needs mapping.
         return (
-            (uv[..., 0] >= 0.0) & (uv[..., 0] <= self.width)
-            & (uv[..., 1] >= 0.0) & (uv[..., 1] <= self.height)
+            (x >= (-0.5 - self.center_x) / self.focal_x)
+            & (x <= (self.width - 0.5 - self.center_x) / self.focal_x)
+            & (y >= (-0.5 - self.center_y) / self.focal_y)
+            & (y <= (self.height - 0.5 - self.center_y) / self.focal_y)
         )

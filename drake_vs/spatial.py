@@ -9,11 +9,15 @@ Poses in this layer are 4×4 homogeneous matrices (``X_AB`` maps coordinates in 
 coordinates in A). Every function broadcasts over leading batch axes.
 """
 
+import math
+
 import numpy as np
 
 # Below this angle the closed forms of sin(θ)/θ and friends lose digits; their Taylor
 # series are exact to machine precision there.
 _SMALL_ANGLE = 1e-4
+# (θ − sin θ)/θ³ cancels badly for longer: below this its series (to θ⁶) is used.
+_SERIES_ANGLE = 1e-2
 
 
 def skew(w):
@@ -54,6 +58,21 @@ def spatial_velocity_from_twist(v_c):
     return SpatialVelocity(w=v_c[3:], v=v_c[:3])
 
 
+def _angle_functions_scalar(theta):
+    """_angle_functions for one float: the unbatched fast path."""
+    t2 = theta * theta
+    msinc = (1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 - t2 * t2 * t2 / 362880.0
+             if theta < _SERIES_ANGLE else (theta - math.sin(theta)) / (t2 * theta))
+    if theta < _SMALL_ANGLE:
+        return 1.0 - t2 / 6.0, 0.5 - t2 / 24.0, msinc
+    half_sinc = math.sin(0.5 * theta) / theta
+    return math.sin(theta) / theta, 2.0 * half_sinc * half_sinc, msinc
+
+
+def _skew_scalar(x, y, z):
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
 def _angle_functions(theta):
     """Returns sin(θ)/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³, stable at θ → 0."""
     theta = np.asarray(theta, dtype=float)
@@ -61,14 +80,22 @@ def _angle_functions(theta):
     t = np.where(small, 1.0, theta)  # Keeps the unused branch free of 0/0.
     t2 = theta * theta
     sinc = np.where(small, 1.0 - t2 / 6.0, np.sin(t) / t)
-    mcosc = np.where(small, 0.5 - t2 / 24.0, (1.0 - np.cos(t)) / (t * t))
-    msinc = np.where(small, 1.0 / 6.0 - t2 / 120.0, (t - np.sin(t)) / (t * t * t))
+    half_sinc = np.sin(0.5 * t) / t  # 1 − cos θ = 2 sin²(θ/2), without cancellation.
+    mcosc = np.where(small, 0.5 - t2 / 24.0, 2.0 * half_sinc * half_sinc)
+    msinc = np.where(
+        theta < _SERIES_ANGLE,
+        1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 - t2 * t2 * t2 / 362880.0,
+        (t - np.sin(t)) / (t * t * t))
     return sinc, mcosc, msinc
 
 
 def rotation_from_theta_u(theta_u):
     """Returns R = exp([θu]×) (Rodrigues) for θu of shape (..., 3)."""
     w = np.asarray(theta_u, dtype=float)
+    if w.shape == (3,):
+        sinc, mcosc, _ = _angle_functions_scalar(math.sqrt(w @ w))
+        W = _skew_scalar(*w)
+        return np.eye(3) + sinc * W + mcosc * (W @ W)
     theta = np.linalg.norm(w, axis=-1)
     sinc, mcosc, _ = _angle_functions(theta)
     W = skew(w)
@@ -87,6 +114,12 @@ def theta_u_from_rotation(R):
     fixed by what is left of the antisymmetric part.
     """
     R = np.asarray(R, dtype=float)
+    if R.shape == (3, 3):
+        a = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+        if c >= -0.9:
+            theta = math.atan2(0.5 * math.sqrt(a @ a), min(1.0, c))
+            return a / (2.0 * _angle_functions_scalar(theta)[0])
     a = np.stack(
         [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
          R[..., 1, 0] - R[..., 0, 1]],
@@ -106,21 +139,36 @@ def theta_u_from_rotation(R):
     diag = np.diagonal(sym, axis1=-2, axis2=-1)
     col = np.argmax(diag, axis=-1)
     u = np.take_along_axis(sym, col[..., None, None], axis=-1)[..., 0]
-    u = u / np.sqrt(np.take_along_axis(diag, col[..., None], axis=-1))
+    u = u / np.sqrt(np.maximum(np.take_along_axis(diag, col[..., None], axis=-1), 1e-300))
     sign = np.where(np.sum(u * a, axis=-1) < 0.0, -1.0, 1.0)
     axis = u * sign[..., None]
-    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    axis = axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-300)
     from_sym = axis * theta[..., None]
     return np.where(near_pi[..., None], from_sym, regular)
 
 
 def theta_u_interaction_matrix(theta_u):
-    """Returns L_θu (34.21): I − θ/2 [u]× + (1 − sinc θ / sinc²(θ/2)) [u]×².
+    """Returns L_θu (34.21) for θu of ᶜ*R_c: d(θu)/dt = L_θu ω, with ω the camera's
+    angular velocity expressed in the current camera frame C.
 
-    Written in terms of W = [θu]× so that it is smooth at θ = 0:
-    L_θu = I − W/2 + ((1 − sinc θ / sinc²(θ/2)) / θ²) W².
+    L_θu = I + θ/2 [u]× + (1 − sinc θ / sinc²(θ/2)) [u]×². The chapter prints −θ/2,
+    which is the derivative for a rotation perturbed on the other side; since
+    ᶜ*R_c(t + dt) = ᶜ*R_c(t) exp([ω dt]×), the sign here is + (checked against finite
+    differences in the tests, and ViSP's vpFeatureThetaU for cdRc agrees). Both
+    signs give L_θu θu = θu, so the PBVS laws (34.23), (34.25) do not see it.
+    Written with W = [θu]× so that it is smooth at θ = 0:
+    L_θu = I + W/2 + ((1 − sinc θ / sinc²(θ/2)) / θ²) W².
     """
     w = np.asarray(theta_u, dtype=float)
+    if w.shape == (3,):
+        theta = math.sqrt(w @ w)
+        if theta < _SMALL_ANGLE:
+            coef = 1.0 / 12.0 + theta * theta / 720.0
+        else:
+            sinc_half = math.sin(0.5 * theta) / (0.5 * theta)
+            coef = (1.0 - math.sin(theta) / theta / (sinc_half * sinc_half)) / (theta * theta)
+        W = _skew_scalar(*w)
+        return np.eye(3) + 0.5 * W + coef * (W @ W)
     theta = np.linalg.norm(w, axis=-1)
     small = theta < _SMALL_ANGLE
     t = np.where(small, 1.0, theta)
@@ -132,7 +180,7 @@ def theta_u_interaction_matrix(theta_u):
         (1.0 - sinc_t / (sinc_half * sinc_half)) / (t * t),
     )
     W = skew(w)
-    return np.eye(3) - 0.5 * W + coef[..., None, None] * (W @ W)
+    return np.eye(3) + 0.5 * W + coef[..., None, None] * (W @ W)
 
 
 def twist_transform(R_AB, p_AB):
@@ -177,6 +225,8 @@ def se3_exp(v_c, dt):
     the exact integral, not a first-order step.
     """
     v_c = np.asarray(v_c, dtype=float)
+    if v_c.shape == (6,) and np.ndim(dt) == 0:
+        return _se3_exp_single(v_c * float(dt))
     dt = np.asarray(dt, dtype=float)[..., None]
     v = v_c[..., :3] * dt
     w = v_c[..., 3:] * dt
@@ -188,3 +238,23 @@ def se3_exp(v_c, dt):
     R = eye + sinc[..., None, None] * W + mcosc[..., None, None] * W2
     J = eye + mcosc[..., None, None] * W + msinc[..., None, None] * W2
     return homogeneous(R, (J @ v[..., None])[..., 0])
+
+
+def _se3_exp_single(xi):
+    """exp of one twist·dt, in scalars: R = cos θ I + sinc W + mcosc w wᵀ and
+    t = (sinc I + mcosc W + msinc w wᵀ) v, the same maps as the batched path."""
+    vx, vy, vz, x, y, z = xi.tolist()
+    theta2 = x * x + y * y + z * z
+    sinc, mcosc, msinc = _angle_functions_scalar(math.sqrt(theta2))
+    cos = 1.0 - mcosc * theta2
+    xy, xz, yz = x * y, x * z, y * z
+    w_dot_v = x * vx + y * vy + z * vz
+    return np.array([
+        [cos + mcosc * x * x, mcosc * xy - sinc * z, mcosc * xz + sinc * y,
+         sinc * vx + mcosc * (y * vz - z * vy) + msinc * x * w_dot_v],
+        [mcosc * xy + sinc * z, cos + mcosc * y * y, mcosc * yz - sinc * x,
+         sinc * vy + mcosc * (z * vx - x * vz) + msinc * y * w_dot_v],
+        [mcosc * xz - sinc * y, mcosc * yz + sinc * x, cos + mcosc * z * z,
+         sinc * vz + mcosc * (x * vy - y * vx) + msinc * z * w_dot_v],
+        [0.0, 0.0, 0.0, 1.0],
+    ])

@@ -1,6 +1,7 @@
 """Diagnostics of L̂: rank, singular values, conditioning and the positivity
 conditions of the stability analysis (34.13), (34.14)."""
 
+import math
 import typing
 
 import numpy as np
@@ -20,6 +21,8 @@ class InteractionDiagnostics(typing.NamedTuple):
 def condition_number(singular_values, rank):
     """σ_max/σ_min from singular values (largest first), inf where rank < their count."""
     sv = np.asarray(singular_values, dtype=float)
+    if sv.ndim == 1:
+        return float(sv[0] / sv[-1]) if rank == sv.size else math.inf
     full = np.asarray(rank) == sv.shape[-1]
     return np.where(full, sv[..., 0] / np.where(full, sv[..., -1], 1.0), np.inf)
 

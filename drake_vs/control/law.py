@@ -20,6 +20,11 @@ def pseudo_inverse(L, rcond=DEFAULT_RCOND):
     """
     L = np.asarray(L, dtype=float)
     U, sv, Vt = np.linalg.svd(L, full_matrices=False)
+    if L.ndim == 2:  # Unbatched fast path: keep the leading `rank` singular triplets.
+        if sv[-1] > rcond * sv[0]:
+            return (Vt.T / sv) @ U.T, sv.size, sv
+        rank = int(np.count_nonzero(sv > rcond * sv[0]))
+        return (Vt[:rank].T / sv[:rank]) @ U[:, :rank].T, rank, sv
     keep = sv > rcond * sv[..., :1]
     inv_sv = np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)
     L_pinv = np.swapaxes(Vt, -1, -2) @ (inv_sv[..., :, None] * np.swapaxes(U, -1, -2))
@@ -28,7 +33,10 @@ def pseudo_inverse(L, rcond=DEFAULT_RCOND):
 
 def servo_velocity(L_pinv, e, gain):
     """v_c = −λ L̂⁺ e (34.5); shapes (..., 6, k), (..., k) → (..., 6)."""
-    return -np.asarray(gain)[..., None] * (np.asarray(L_pinv) @ np.asarray(e)[..., None])[..., 0]
+    L_pinv = np.asarray(L_pinv)
+    if L_pinv.ndim == 2:
+        return -gain * (L_pinv @ e)
+    return -np.asarray(gain)[..., None] * (L_pinv @ np.asarray(e)[..., None])[..., 0]
 
 
 def saturate_twist(v_c, max_linear_speed=np.inf, max_angular_speed=np.inf):

@@ -1,5 +1,6 @@
 """One step of the servo law with its safeguards: what the controller system runs."""
 
+import math
 import typing
 
 import numpy as np
@@ -37,13 +38,15 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
         L̂ = (L_e + L_e*)/2 at a 90° rotation is such a case.
     """
     e = np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float)
-    zero = np.zeros(6)
-    if not np.all(np.isfinite(e)) or (visible is not None and np.any(np.asarray(visible) < 0.5)):
-        return ServoCommand(zero, np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
+    squared_norm = float(e @ e)  # Not finite exactly when some entry of e is not.
+    if not math.isfinite(squared_norm) or (
+            visible is not None and np.min(visible) < 0.5):
+        return ServoCommand(
+            np.zeros(6), np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
     v = servo_velocity(L_pinv, e, gain)
-    if not np.all(np.isfinite(v)):
-        return ServoCommand(zero, e, ServoStatus.SINGULAR)
-    if np.sqrt(e @ e) < convergence_threshold:
+    if not math.isfinite(float(v @ v)):
+        return ServoCommand(np.zeros(6), e, ServoStatus.SINGULAR)
+    if math.sqrt(squared_norm) < convergence_threshold:
         return ServoCommand(v, e, ServoStatus.CONVERGED)
     if condition_number is not None and not (condition_number <= max_condition_number):
         return ServoCommand(v, e, ServoStatus.SINGULAR)

@@ -22,8 +22,10 @@ def project_points(X_CO, p_OP):
     """
     X_CO = np.asarray(X_CO, dtype=float)
     p_OP = np.asarray(p_OP, dtype=float)
-    p_CP = np.einsum("...ij,nj->...ni", X_CO[..., :3, :3], p_OP) + X_CO[..., None, :3, 3]
+    p_CP = p_OP @ np.swapaxes(X_CO[..., :3, :3], -1, -2) + X_CO[..., None, :3, 3]
     Z = p_CP[..., 2]
+    if Z.ndim == 1 and Z.min() > 0.0:  # Unbatched, all in front: the common case.
+        return (p_CP[:, :2] / Z[:, None]).ravel(), Z
     in_front = Z > 0.0
     safe_Z = np.where(in_front, Z, 1.0)
     xy = np.where(in_front[..., None], p_CP[..., :2] / safe_Z[..., None], 0.0)
@@ -45,6 +47,12 @@ def point_interaction_matrix(s, Z):
     x = xy[..., 0]
     y = xy[..., 1]
     inv_Z = 1.0 / np.broadcast_to(np.asarray(Z, dtype=float), x.shape)
+    if s.ndim == 1:  # Unbatched fast path: the same rows, in scalars.
+        rows = []
+        for x_, y_, iz in zip(x.tolist(), y.tolist(), inv_Z.tolist()):
+            rows.append((-iz, 0.0, x_ * iz, x_ * y_, -(1.0 + x_ * x_), y_))
+            rows.append((0.0, -iz, y_ * iz, 1.0 + y_ * y_, -x_ * y_, -x_))
+        return np.array(rows)
     L = np.zeros(x.shape + (2, 6))
     L[..., 0, 0] = -inv_Z
     L[..., 0, 2] = x * inv_Z

@@ -29,6 +29,22 @@ def to_matrix(X):
 
 
 def to_rigid_transform(X):
-    """4×4 numpy array → RigidTransform (projecting R onto SO(3) is not needed:
-    the layer-2 maps keep it orthonormal to machine precision)."""
-    return RigidTransform(np.asarray(X))
+    """4×4 numpy array → RigidTransform, without re-checking that R is a rotation:
+    the layer-1 maps keep it orthonormal to machine precision."""
+    return RigidTransform.MakeUnchecked(np.asarray(X)[:3])
+
+
+def export_split(builder, port, named_sizes):
+    """Splits a packed vector output into named, exported outputs.
+
+    A Python output callback costs microseconds while a C++ Demultiplexer's costs a
+    fraction of one, so a system that computes several vectors at once packs them
+    into one output and its enclosing Diagram exports the parts under their names.
+    """
+    from pydrake.systems.primitives import Demultiplexer
+
+    demux = builder.AddNamedSystem(
+        f"{port.get_name()}_split", Demultiplexer([size for _, size in named_sizes]))
+    builder.Connect(port, demux.get_input_port())
+    for i, (name, _) in enumerate(named_sizes):
+        builder.ExportOutput(demux.get_output_port(i), name)

@@ -1,19 +1,18 @@
 """The chapter's kinematic free-flying camera."""
 
+import math
+
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.control.law import saturate_twist
-from drake_vs.spatial import homogeneous, se3_exp
-from drake_vs.systems._ports import (
-    check_period,
-    rigid_transform_value,
-    to_matrix,
-    to_rigid_transform,
-)
+from drake_vs.spatial import se3_exp
+from drake_vs.systems._ports import check_period, rigid_transform_value
 
-_NUM_STATES = 13  # R_WC row-major (9), p_WC (3), time of the last update (1).
+# The state: [R_WC | p_WC] as a row-major 3×4 matrix (12), then the time of the
+# last update (1).
+_POSE_SIZE = 12
 
 
 class FreeFlyingCamera(LeafSystem):
@@ -56,8 +55,7 @@ class FreeFlyingCamera(LeafSystem):
                 raise ValueError(f"FreeFlyingCamera {name} must be positive, got {value}")
         self._max_linear_speed = float(max_linear_speed)
         self._max_angular_speed = float(max_angular_speed)
-        X0 = to_matrix(X_WC_initial)
-        initial = np.concatenate([X0[:3, :3].ravel(), X0[:3, 3], [0.0]])
+        initial = np.append(X_WC_initial.GetAsMatrix34().ravel(), 0.0)
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
         self._applied_port = self.DeclareVectorOutputPort(
@@ -71,7 +69,7 @@ class FreeFlyingCamera(LeafSystem):
 
     def _applied_twist(self, context):
         v_c = self._twist_port.Eval(context)
-        if not np.all(np.isfinite(v_c)):
+        if not math.isfinite(v_c @ v_c):  # A NaN or inf entry (or an overflow).
             return np.zeros(6)
         if np.isinf(self._max_linear_speed) and np.isinf(self._max_angular_speed):
             return v_c
@@ -80,21 +78,19 @@ class FreeFlyingCamera(LeafSystem):
     def _CalcAppliedTwist(self, context, output):
         output.SetFromVector(self._applied_twist(context))
 
-    def _pose_now(self, context):
-        x = context.get_discrete_state(self._state_index).value()
-        X_WCk = homogeneous(x[:9].reshape(3, 3), x[9:12])
-        elapsed = context.get_time() - x[12]
-        if elapsed == 0.0:
-            return X_WCk
-        return X_WCk @ se3_exp(self._applied_port.Eval(context), elapsed)
-
     def _CalcPose(self, context, output):
-        output.set_value(to_rigid_transform(self._pose_now(context)))
+        x = context.get_discrete_state(self._state_index).value()
+        X_WCk = x[:_POSE_SIZE].reshape(3, 4)
+        elapsed = context.get_time() - x[_POSE_SIZE]
+        if elapsed != 0.0:
+            X_WCk = X_WCk @ se3_exp(self._applied_twist(context), elapsed)
+        output.set_value(RigidTransform.MakeUnchecked(X_WCk))
 
     def _Update(self, context, discrete_state):
-        X_WC = self._pose_now(context)
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
-            np.concatenate([X_WC[:3, :3].ravel(), X_WC[:3, 3], [context.get_time()]]))
+        # The pose now is the one the controller sampled (the port is cached).
+        state = discrete_state.get_mutable_vector(self._state_index).get_mutable_value()
+        state[:_POSE_SIZE] = self._pose_port.Eval(context).GetAsMatrix34().ravel()
+        state[_POSE_SIZE] = context.get_time()
 
     def get_camera_twist_input_port(self):
         return self._twist_port

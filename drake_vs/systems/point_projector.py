@@ -1,16 +1,50 @@
 """A virtual camera sensor without rendering: exact projections of a point target."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
 from drake_vs.features.points import project_points
-from drake_vs.spatial import inverse_pose
-from drake_vs.systems._ports import rigid_transform_value, to_matrix, to_rigid_transform
+from drake_vs.systems._ports import export_split, rigid_transform_value
 
 
-class PointProjector(LeafSystem):
+class _Projection(LeafSystem):
+    """The projection itself; PointProjector names its packed output's parts."""
+
+    def __init__(self, p_OP, X_WO, camera):
+        super().__init__()
+        self._p_OP = p_OP
+        self._X_WO_default = X_WO
+        self._camera = camera
+        n = p_OP.shape[0]
+        self._X_WC_port = self.DeclareAbstractInputPort("X_WC", rigid_transform_value())
+        self._X_WO_port = self.DeclareAbstractInputPort("X_WO", rigid_transform_value())
+        self.DeclareVectorOutputPort(
+            "measurement", 4 * n, self._CalcMeasurement,
+            prerequisites_of_calc={self.all_input_ports_ticket()})
+        self.DeclareAbstractOutputPort(
+            "X_CO", rigid_transform_value,
+            lambda context, output: output.set_value(self._X_CO(context)),
+            prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def _X_CO(self, context):
+        X_WO = (self._X_WO_port.Eval(context)
+                if self._X_WO_port.HasValue(context) else self._X_WO_default)
+        return self._X_WC_port.Eval(context).InvertAndCompose(X_WO)
+
+    def _CalcMeasurement(self, context, output):
+        s, Z = project_points(self._X_CO(context).GetAsMatrix4(), self._p_OP)
+        visible = Z > 0.0
+        if self._camera is not None:
+            visible &= self._camera.contains_normalized(s.reshape(-1, 2))
+        n = self._p_OP.shape[0]
+        packed = output.get_mutable_value()
+        packed[:2 * n] = s
+        packed[2 * n:3 * n] = Z
+        packed[3 * n:] = visible
+
+
+class PointProjector(Diagram):
     """Projects the points of a target into a pinhole camera.
 
     .. pydrake_system::
@@ -31,7 +65,7 @@ class PointProjector(LeafSystem):
     camera model is given) and 0 otherwise, and ``X_CO`` the target pose in the
     camera frame (ground truth, for PBVS). ``X_WO`` defaults to the pose given at
     construction when the port is not connected (a moving target connects it).
-    One projection per context is shared by all outputs.
+    One projection per context is shared by the first three outputs.
 
     Args:
         p_OP: (N, 3) target points in the object frame O.
@@ -46,47 +80,13 @@ class PointProjector(LeafSystem):
             raise ValueError(f"PointProjector p_OP must have shape (N, 3), got {p_OP.shape}")
         if not np.all(np.isfinite(p_OP)):
             raise ValueError("PointProjector p_OP must be finite")
-        self._p_OP = p_OP
-        self._X_WO_default = to_matrix(X_WO)
-        self._camera = camera
-        n = p_OP.shape[0]
-        self._X_WC_port = self.DeclareAbstractInputPort("X_WC", rigid_transform_value())
-        self._X_WO_port = self.DeclareAbstractInputPort("X_WO", rigid_transform_value())
-        self._projection = self.DeclareCacheEntry(
-            description="projection",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(()), calc=self._CalcProjection),
-            prerequisites_of_calc={self.all_input_ports_ticket()},
-        )
-        prerequisites = {self._projection.ticket()}
-        self.DeclareVectorOutputPort(
-            "features", 2 * n, lambda c, o: o.SetFromVector(self._get(c)[0]),
-            prerequisites_of_calc=prerequisites)
-        self.DeclareVectorOutputPort(
-            "depths", n, lambda c, o: o.SetFromVector(self._get(c)[1]),
-            prerequisites_of_calc=prerequisites)
-        self.DeclareVectorOutputPort(
-            "visibility", n, lambda c, o: o.SetFromVector(self._get(c)[2]),
-            prerequisites_of_calc=prerequisites)
-        self.DeclareAbstractOutputPort(
-            "X_CO", rigid_transform_value,
-            lambda c, o: o.set_value(to_rigid_transform(self._get(c)[3])),
-            prerequisites_of_calc=prerequisites)
-
-    @property
-    def num_points(self):
-        return self._p_OP.shape[0]
-
-    def _get(self, context):
-        return self._projection.Eval(context)
-
-    def _CalcProjection(self, context, abstract_value):
-        X_WC = to_matrix(self._X_WC_port.Eval(context))
-        X_WO = (to_matrix(self._X_WO_port.Eval(context))
-                if self._X_WO_port.HasValue(context) else self._X_WO_default)
-        X_CO = inverse_pose(X_WC) @ X_WO
-        s, Z = project_points(X_CO, self._p_OP)
-        visible = Z > 0.0
-        if self._camera is not None:
-            visible &= self._camera.contains_normalized(s.reshape(-1, 2))
-        abstract_value.set_value((s, Z, visible.astype(float), X_CO))
+        self.num_points = p_OP.shape[0]
+        builder = DiagramBuilder()
+        projection = builder.AddNamedSystem("projection", _Projection(p_OP, X_WO, camera))
+        for name in ("X_WC", "X_WO"):
+            builder.ExportInput(projection.GetInputPort(name), name)
+        n = self.num_points
+        export_split(builder, projection.GetOutputPort("measurement"),
+                     [("features", 2 * n), ("depths", n), ("visibility", n)])
+        builder.ExportOutput(projection.GetOutputPort("X_CO"), "X_CO")
+        builder.BuildInto(self)

@@ -1,16 +1,36 @@
 """PBVS pose features from the target pose X_CO (34.3)."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
 from drake_vs.control.diagnostics import condition_number
 from drake_vs.control.law import DEFAULT_RCOND, pseudo_inverse
 from drake_vs.features.pose import POSE_FEATURES, pose_feature
-from drake_vs.systems._ports import rigid_transform_value, to_matrix
+from drake_vs.systems._ports import export_split, rigid_transform_value, to_matrix
+
+_PARTS = (("features", 6), ("desired_features", 6), ("interaction_matrix", 36),
+          ("interaction_matrix_pinv", 36), ("condition_number", 1))
 
 
-class PoseFeatures(LeafSystem):
+class _PoseFeatureValues(LeafSystem):
+    """Computes the packed parts of _PARTS; PoseFeatures names them."""
+
+    def __init__(self, feature, X_CdO, rcond):
+        super().__init__()
+        self._feature = feature
+        self._X_CdO = to_matrix(X_CdO)
+        self._rcond = rcond
+        self._X_CO_port = self.DeclareAbstractInputPort("X_CO", rigid_transform_value())
+        self.DeclareVectorOutputPort("values", sum(n for _, n in _PARTS), self._Calc)
+
+    def _Calc(self, context, output):
+        f = pose_feature(self._feature, to_matrix(self._X_CO_port.Eval(context)), self._X_CdO)
+        L_pinv, rank, sv = pseudo_inverse(f.L, self._rcond)
+        output.SetFromVector(np.concatenate([
+            f.s, f.s_star, f.L.ravel(), L_pinv.ravel(), [condition_number(sv, rank)]]))
+
+
+class PoseFeatures(Diagram):
     """The pose features of PBVS, with their interaction matrix and its inverse.
 
     .. pydrake_system::
@@ -41,29 +61,9 @@ class PoseFeatures(LeafSystem):
         if feature not in POSE_FEATURES:
             raise ValueError(
                 f"unknown pose feature {feature!r}; expected one of {POSE_FEATURES}")
-        self._feature = feature
-        self._X_CdO = to_matrix(X_CdO)
-        self._rcond = float(rcond)
-        self._X_CO_port = self.DeclareAbstractInputPort("X_CO", rigid_transform_value())
-        self._result = self.DeclareCacheEntry(
-            description="pose features",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(()), calc=self._Calc),
-            prerequisites_of_calc={self._X_CO_port.ticket()},
-        )
-        prerequisites = {self._result.ticket()}
-        for i, (name, size) in enumerate((
-                ("features", 6), ("desired_features", 6), ("interaction_matrix", 36),
-                ("interaction_matrix_pinv", 36), ("condition_number", 1))):
-            self.DeclareVectorOutputPort(
-                name, size,
-                lambda context, output, i=i: output.SetFromVector(
-                    self._result.Eval(context)[i]),
-                prerequisites_of_calc=prerequisites)
-
-    def _Calc(self, context, abstract_value):
-        f = pose_feature(self._feature, to_matrix(self._X_CO_port.Eval(context)), self._X_CdO)
-        L_pinv, rank, sv = pseudo_inverse(f.L, self._rcond)
-        abstract_value.set_value((
-            f.s, f.s_star, f.L.ravel(), L_pinv.ravel(),
-            np.atleast_1d(condition_number(sv, rank))))
+        builder = DiagramBuilder()
+        values = builder.AddNamedSystem(
+            "values", _PoseFeatureValues(feature, X_CdO, float(rcond)))
+        builder.ExportInput(values.GetInputPort("X_CO"), "X_CO")
+        export_split(builder, values.GetOutputPort("values"), _PARTS)
+        builder.BuildInto(self)
