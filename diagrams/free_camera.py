@@ -248,21 +248,23 @@ def simulate(scenario, diagram=None):
         code = int(port["status"].Eval(context)[0])
         e = port["error"].Eval(context)
         Z = port["depths"].Eval(context)
+        v = port["camera_twist"].Eval(context)
+        pose = np.concatenate([
+            X_CO.translation(), theta_u_from_rotation(X_CO.rotation().matrix())])
+        features = port["features"].Eval(context)
         uv = r.camera.normalized_to_pixel(port["image_points"].Eval(context).reshape(-1, 2))
-        row = np.concatenate([
-            [k, context.get_time()], port["camera_twist"].Eval(context),
-            [np.sqrt(e @ e)], X_CO.translation(),
-            theta_u_from_rotation(X_CO.rotation().matrix()),
-            port["features"].Eval(context),
-            [code], port["condition_number"].Eval(context), uv.ravel(), Z])
-        trace.append(row)
+        trace.append(np.concatenate([
+            [k, context.get_time()], v, [np.sqrt(e @ e)], pose, features,
+            [code], port["condition_number"].Eval(context), uv.ravel(), Z]))
         if code == ServoStatus.CONVERGED:
             outcome = "converged"
             break
         if code == ServoStatus.FEATURES_LOST:
             outcome = "features_lost"
             break
-        if not np.all(np.isfinite(row)) or Z.max() > depth_limit:
+        # cond(L̂) = inf only says L̂ lost rank (a status), so it is not checked here.
+        finite = np.all(np.isfinite(np.concatenate([v, pose, features, Z])))
+        if not finite or Z.max() > depth_limit:
             outcome = "diverged"
             break
     last = trace.data[-1]

@@ -1,0 +1,136 @@
+"""Closed-loop properties of the free-camera diagram: the chapter's geometric
+interpretation of the L̂ choices (34.2.3), the laws applied row by row for the
+schemes without a reference trace here, and the CLI outputs."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import DIAGRAMS, REPO
+from drake_vs.diagrams.free_camera import load_scenario, simulate
+from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
+
+TWIST = ["vx", "vy", "vz", "wx", "wy", "wz"]
+POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
+SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
+GAIN = 0.5
+
+
+def _run(name, **changes):
+    scenario = load_scenario(filename=DIAGRAMS / name)
+    for key, value in changes.items():
+        setattr(scenario, key, value)
+    return simulate(scenario)
+
+
+def _L_points(s, Z):
+    """Eq. 34.12, written out independently of the library."""
+    rows = []
+    for (x, y), z in zip(s.reshape(-1, 2), Z):
+        rows.append([-1 / z, 0, x / z, x * y, -(1 + x * x), y])
+        rows.append([0, -1 / z, y / z, 1 + y * y, -x * y, -x])
+    return np.array(rows)
+
+
+def _desired_points():
+    p = SQUARE + [0, 0, 0.75]
+    return (p[:, :2] / p[:, 2:]).ravel(), p[:, 2]
+
+
+@pytest.mark.parametrize("mode", ["current", "desired", "mean"])
+def test_rotation_90_geometric_interpretation(mode):
+    trace, summary = _run(f"free_camera_rot90_{mode}.yaml")
+    assert summary["status"] == "converged"
+    z = trace["X_CO_z"]
+    linear_speed = np.linalg.norm(trace[["vx", "vy", "vz"]], axis=1)
+    if mode == "current":  # The camera retreats along the optical axis.
+        assert z.max() > z[0] + 0.1
+    elif mode == "desired":  # It moves forward.
+        assert z.min() < z[0] - 0.1
+    else:  # A pure rotation about the optical axis.
+        assert linear_speed.max() < 1e-9
+        assert np.abs(trace[["wx", "wy"]]).max() < 1e-9
+        assert np.abs(z - 0.75).max() < 1e-9
+
+
+def test_rotation_180_current_induces_no_rotation():
+    trace, summary = _run("free_camera_rot180_current.yaml")
+    assert summary["status"] in ("diverged", "max_steps")
+    assert np.all(np.isfinite(trace.data))
+    # No rotation is induced: ω stays 0 and the rotation stays π about the axis.
+    assert np.abs(trace[["wx", "wy", "wz"]]).max() < 1e-9
+    theta = np.linalg.norm(trace[["X_CO_tux", "X_CO_tuy", "X_CO_tuz"]], axis=1)
+    assert np.abs(theta - np.pi).max() < 1e-9
+    assert trace["X_CO_z"][-1] > 10 * trace["X_CO_z"][0]  # It only retreats.
+
+
+@pytest.mark.parametrize("mode", ["desired", "mean"])
+def test_tutorial_other_modes_apply_their_law_each_row(mode):
+    trace, summary = _run("free_camera_tutorial.yaml", interaction=mode)
+    assert summary["status"] == "converged"
+    s_star, Z_star = _desired_points()
+    L_star = _L_points(s_star, Z_star)
+    for row in range(0, len(trace), 25):
+        s = trace[[f"s{i}" for i in range(8)]][row]
+        Z = trace[[f"Z{i}" for i in range(4)]][row]
+        L = L_star if mode == "desired" else 0.5 * (_L_points(s, Z) + L_star)
+        v = -GAIN * np.linalg.pinv(L, rcond=1e-6) @ (s - s_star)
+        np.testing.assert_allclose(trace[TWIST][row], v, rtol=0, atol=1e-12)
+
+
+def test_pbvs_cstar_tc_applies_34_25_and_moves_on_a_line():
+    trace, summary = _run("free_camera_pbvs_cstar_tc.yaml")
+    assert summary["status"] == "converged"
+    pose = trace[POSE]
+    X_CO = homogeneous(rotation_from_theta_u(pose[:, 3:]), pose[:, :3])
+    X_CdO = homogeneous(np.eye(3), [0, 0, 0.75])
+    X_CdC = X_CdO @ inverse_pose(X_CO)
+    t, R = X_CdC[:, :3, 3], X_CdC[:, :3, :3]
+    v = -GAIN * np.einsum("nji,nj->ni", R, t)  # −λ Rᵀ ᶜ*t_c
+    np.testing.assert_allclose(trace[["vx", "vy", "vz"]], v, rtol=0, atol=1e-12)
+    # The camera origin in C* heads straight to the goal (Fig. 34.10): exactly so in
+    # continuous time; with the twist held over each period the path bows off the
+    # line, by an amount that is first order in the period.
+    def max_off_line(t):
+        direction = t[0] / np.linalg.norm(t[0])
+        return np.linalg.norm(t - np.outer(t @ direction, direction), axis=1).max()
+
+    deviation = max_off_line(t)
+    assert deviation < 2e-3 * np.linalg.norm(t[0])
+    fine, _ = _run("free_camera_pbvs_cstar_tc.yaml", period=0.01, max_steps=4000)
+    pose = fine[POSE]
+    X_CO = homogeneous(rotation_from_theta_u(pose[:, 3:]), pose[:, :3])
+    fine_deviation = max_off_line((X_CdO @ inverse_pose(X_CO))[:, :3, 3])
+    assert 3.0 < deviation / fine_deviation < 5.0  # Period / 4 → deviation / 4.
+
+
+def test_cli_writes_trace_summary_and_plots(tmp_path):
+    out = tmp_path / "run"
+    result = subprocess.run(
+        [sys.executable, "-m", "drake_vs", "run",
+         str(DIAGRAMS / "free_camera_tutorial.yaml"), "--out", str(out)],
+        cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "converged" and summary["steps"] == 648
+    assert summary["final_error"] < 1e-6
+    header = (out / "trace.csv").read_text().splitlines()[0].split(",")
+    expected = ("k,t,vx,vy,vz,wx,wy,wz,e_norm,X_CO_x,X_CO_y,X_CO_z,"
+                "X_CO_tux,X_CO_tuy,X_CO_tuz").split(",")
+    assert header[:len(expected)] == expected
+    assert header[len(expected):len(expected) + 8] == [f"s{i}" for i in range(8)]
+    assert (out / "plots.png").stat().st_size > 20_000
+
+
+def test_cli_reports_a_bad_scenario_cleanly(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((DIAGRAMS / "free_camera_tutorial.yaml").read_text()
+                   .replace("scheme: ibvs_points", "scheme: ibvs_banana"))
+    result = subprocess.run(
+        [sys.executable, "-m", "drake_vs", "run", str(bad), "--out", str(tmp_path / "o")],
+        cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert "scheme" in result.stderr and "Traceback" not in result.stderr
