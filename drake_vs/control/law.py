@@ -1,9 +1,40 @@
 """The control law v_c = −λ L̂⁺ e (34.5) and the pseudo-inverse it uses."""
 
+import math
+
 import numpy as np
 
 # Singular values below DEFAULT_RCOND × the largest are treated as zero, as ViSP does.
 DEFAULT_RCOND = 1e-6
+
+try:
+    # np.linalg.svd's own gufunc. The public wrapper spends as long as LAPACK itself
+    # on an 8×6 matrix (checks and an errstate context), and the control loop calls
+    # this every period.
+    from numpy.linalg._umath_linalg import svd_s as _svd_gufunc
+
+    def _lapack_svd(L):
+        return _svd_gufunc(L, signature="d->ddd")
+except ImportError:  # pragma: no cover - a numpy without it
+    def _lapack_svd(L):
+        return np.linalg.svd(L, full_matrices=False)
+
+
+def _reduced_svd(L):
+    """U, σ, Vᵀ of L (..., k, n); for a matrix with a non-finite entry σ is NaN and
+    U, Vᵀ are zeros. LAPACK is never handed a NaN or inf: it can loop forever on one.
+    """
+    if L.ndim == 2:
+        if math.isfinite(L.sum()):
+            return _lapack_svd(L)
+        m = min(L.shape)
+        return np.zeros((L.shape[0], m)), np.full(m, np.nan), np.zeros((m, L.shape[1]))
+    finite = np.isfinite(L).all(axis=(-2, -1))
+    U, sv, Vt = _lapack_svd(np.where(finite[..., None, None], L, 0.0))
+    sv[~finite] = np.nan
+    U[~finite] = 0.0
+    Vt[~finite] = 0.0
+    return U, sv, Vt
 
 
 def pseudo_inverse(L, rcond=DEFAULT_RCOND):
@@ -15,11 +46,12 @@ def pseudo_inverse(L, rcond=DEFAULT_RCOND):
 
     Returns:
         L_pinv: (..., 6, k).
-        rank: (...,) number of singular values kept.
+        rank: (...,) number of singular values kept (0 for a non-finite L, whose
+            pseudo-inverse is then returned as zeros).
         singular_values: (..., min(k, 6)), largest first.
     """
     L = np.asarray(L, dtype=float)
-    U, sv, Vt = np.linalg.svd(L, full_matrices=False)
+    U, sv, Vt = _reduced_svd(L)
     if L.ndim == 2:  # Unbatched fast path: keep the leading `rank` singular triplets.
         if sv[-1] > rcond * sv[0]:
             return (Vt.T / sv) @ U.T, sv.size, sv

@@ -25,7 +25,8 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
         s, s_star: (k,) current and desired features.
         L_pinv: (6, k) L̂⁺.
         gain: λ > 0.
-        visible: optional flags, one per measured point; any 0 means features lost.
+        visible: optional flags, one per measured point; any 0 (or NaN) means
+            features lost.
         condition_number: optional cond(L̂); above ``max_condition_number`` (or not
             finite) L̂ has lost rank and the status is SINGULAR.
         convergence_threshold: status CONVERGED when ‖e‖ is below it.
@@ -40,7 +41,7 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
     e = np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float)
     squared_norm = float(e @ e)  # Not finite exactly when some entry of e is not.
     if not math.isfinite(squared_norm) or (
-            visible is not None and np.min(visible) < 0.5):
+            visible is not None and not np.min(visible) >= 0.5):  # NaN: not visible.
         return ServoCommand(
             np.zeros(6), np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
     v = servo_velocity(L_pinv, e, gain)

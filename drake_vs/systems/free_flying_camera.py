@@ -34,9 +34,10 @@ class FreeFlyingCamera(LeafSystem):
     ``X_WC`` is the pose at the context's time, so a controller sampling at t_k sees
     the pose after k full periods, as ViSP's simulator does.
 
-    ``applied_camera_twist`` is the twist actually applied: the command with any
-    non-finite entry replaced by a zero twist, then scaled uniformly (direction kept)
-    to the optional speed limits. ``X_WC`` depends directly on ``camera_twist``;
+    ``applied_camera_twist`` is the twist actually applied: zero for a command with
+    a non-finite entry (or one so large, beyond 1e154, that its norm overflows),
+    otherwise the command scaled uniformly (direction kept) to the optional speed
+    limits. ``X_WC`` depends directly on ``camera_twist``;
     connect it to a controller whose output is its state (VisualServoController).
 
     Args:

@@ -1,0 +1,92 @@
+"""Benchmarks of the free-camera loop (``make bench``): figures, not pass/fail.
+
+free_camera_ibvs_step_us      median wall time of one closed-loop control step of
+                              the tutorial scenario (Simulator.AdvanceTo to the
+                              next sample and its events: camera, projector, L̂
+                              estimator, controller), no trace recording;
+free_camera_ibvs_traced_step_us   the same through ``simulate``, which also reads
+                              every row of the trace out of the diagram;
+free_camera_ibvs_math_us      the layer-2 math of one step alone (projection, L̂,
+                              pseudo-inverse, law, exponential), no Drake;
+and the same step figure for the PBVS schemes.
+"""
+
+import pathlib
+import statistics
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from drake_vs.control.law import pseudo_inverse
+from drake_vs.control.servo import servo_step
+from drake_vs.diagrams.free_camera import build, load_scenario, simulate
+from drake_vs.features.points import project_points
+from drake_vs.interaction.analytic import PointInteractionEstimator
+from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+
+DIAGRAMS = pathlib.Path(__file__).resolve().parents[1] / "diagrams"
+REPEATS = 5
+
+
+def step_times_us(scenario):
+    """Per-step wall times (µs) of the closed loop over REPEATS runs of the scenario."""
+    diagram = build(scenario)
+    times = []
+    for _ in range(REPEATS):
+        simulator = Simulator(diagram)
+        simulator.Initialize()
+        for k in range(scenario.max_steps):
+            start = time.perf_counter()
+            simulator.AdvanceTo(k * scenario.period)
+            simulator.AdvancePendingEvents()
+            times.append(time.perf_counter() - start)
+    return 1e6 * np.array(times)
+
+
+def traced_step_us(scenario):
+    diagram = build(scenario)
+    per_step = []
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        trace, _ = simulate(scenario, diagram)
+        per_step.append((time.perf_counter() - start) / len(trace))
+    return 1e6 * statistics.median(per_step)
+
+
+def math_step_us(scenario, n=2000):
+    """The numpy work of one IBVS step, in a tight loop."""
+    p_OP = np.array(scenario.target_points)
+    X_CO = scenario.X_CO_initial.GetDeterministicValue().GetAsMatrix4()
+    s_star, Z_star = project_points(
+        scenario.X_CO_desired.GetDeterministicValue().GetAsMatrix4(), p_OP)
+    estimator = PointInteractionEstimator(scenario.interaction, s_star, Z_star)
+    times = []
+    for _ in range(n):
+        start = time.perf_counter()
+        s, Z = project_points(X_CO, p_OP)
+        L_pinv, rank, sv = pseudo_inverse(estimator(s, Z))
+        command = servo_step(s, s_star, L_pinv, scenario.gain,
+                             visible=np.ones(len(Z)), condition_number=sv[0] / sv[-1])
+        X_CO = inverse_pose(se3_exp(command.camera_twist, scenario.period)) @ X_CO
+        times.append(time.perf_counter() - start)
+    return 1e6 * statistics.median(times)
+
+
+def main():
+    tutorial = load_scenario(filename=DIAGRAMS / "free_camera_tutorial.yaml")
+    tutorial.max_steps = 648  # The whole converging run (ViSP: 648 rows).
+    steps = step_times_us(tutorial)
+    print(f"free_camera_ibvs_step_us: {np.median(steps):.1f}"
+          f"   (mean {steps.mean():.1f}, p90 {np.percentile(steps, 90):.1f},"
+          f" {len(steps)} steps)")
+    print(f"free_camera_ibvs_traced_step_us: {traced_step_us(tutorial):.1f}")
+    print(f"free_camera_ibvs_math_us: {math_step_us(tutorial):.1f}")
+    for scheme in ("pbvs_cto", "pbvs_cstar_tc"):
+        scenario = load_scenario(filename=DIAGRAMS / f"free_camera_{scheme}.yaml")
+        scenario.max_steps = 648
+        print(f"free_camera_{scheme}_step_us: {np.median(step_times_us(scenario)):.1f}")
+
+
+if __name__ == "__main__":
+    main()

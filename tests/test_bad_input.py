@@ -1,0 +1,268 @@
+"""The scenario layer (diagrams/free_camera.py): bad scenarios are refused by
+``build`` with a ValueError naming the field, and bad runs end cleanly."""
+
+import copy
+import dataclasses
+import math
+import pathlib
+
+import numpy as np
+import pytest
+from pydrake.systems.sensors import CameraInfo
+
+from drake_vs.diagrams.free_camera import (
+    CameraIntrinsics,
+    build,
+    load_scenario,
+    simulate,
+)
+
+ROOT = pathlib.Path(__file__).parents[1]
+TUTORIAL = ROOT / "diagrams" / "free_camera_tutorial.yaml"
+ROT180_CURRENT = ROOT / "diagrams" / "free_camera_rot180_current.yaml"
+ROT90_DESIRED = ROOT / "diagrams" / "free_camera_rot90_desired.yaml"
+
+V_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
+
+
+def _tutorial():
+    return load_scenario(filename=TUTORIAL)
+
+
+def _with_translation(transform, translation):
+    transform = copy.deepcopy(transform)
+    transform.translation = np.asarray(translation, dtype=float)
+    return transform
+
+
+def _assert_build_refuses(scenario, field):
+    with pytest.raises(ValueError, match=rf"\b{field}\b") as info:
+        build(scenario)
+    return str(info.value)
+
+
+# ------------------------------------------------------------------ the baseline
+
+
+def test_tutorial_builds():
+    scenario = _tutorial()
+    assert scenario.scheme == "ibvs_points" and scenario.interaction == "current"
+    diagram = build(scenario)
+    for name in ("camera_twist", "status", "error", "features", "X_CO", "visibility"):
+        diagram.GetOutputPort(name)
+
+
+# ------------------------------------------------------------------ one bad field each
+
+
+@pytest.mark.parametrize("field, value", [
+    ("scheme", "ibvs_lines"),
+    ("scheme", ""),
+    ("interaction", "median"),
+    ("gain", 0.0),
+    ("gain", -1.0),
+    ("gain", math.nan),
+    ("gain", math.inf),
+    ("period", 0.0),
+    ("period", -0.04),
+    ("period", math.nan),
+    ("max_steps", 0),
+    ("max_steps", -3),
+    ("stop_error", -1.0),
+    ("stop_error", math.nan),
+    ("max_linear_speed", 0.0),
+    ("max_angular_speed", -1.0),
+    ("divergence_depth_ratio", 0.0),
+])
+def test_bad_scalar_field(field, value):
+    _assert_build_refuses(dataclasses.replace(_tutorial(), **{field: value}), field)
+
+
+@pytest.mark.parametrize("points", [
+    [[-0.1, -0.1, 0.0], [0.1, -0.1], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]],  # 2 coordinates
+    [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]],                  # all 2-D
+    [[-0.1, -0.1, 0.0, 1.0], [0.1, -0.1, 0.0, 1.0], [0.1, 0.1, 0.0, 1.0]],  # 4 coordinates
+    [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]],                                 # 2 points, IBVS
+    [[-0.1, -0.1, 0.0], [0.1, math.nan, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]],
+    [[-0.1, -0.1, 0.0], [0.1, -0.1, math.inf], [0.1, 0.1, 0.0]],
+    [],
+])
+def test_bad_target_points(points):
+    _assert_build_refuses(dataclasses.replace(_tutorial(), target_points=points),
+                          "target_points")
+
+
+def test_nan_target_points_from_yaml():
+    text = TUTORIAL.read_text().replace("[0.1, 0.1, 0]", "[0.1, .nan, 0]")
+    assert ".nan" in text
+    _assert_build_refuses(load_scenario(data=text), "target_points")
+
+
+def test_two_points_are_enough_to_build_pbvs():
+    # The 3-point minimum is IBVS's; a PBVS scheme on the same points builds.
+    scenario = dataclasses.replace(
+        _tutorial(), scheme="pbvs_cto",
+        target_points=[[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]])
+    build(scenario)
+
+
+def test_nan_translation_in_initial_pose():
+    scenario = _tutorial()
+    scenario = dataclasses.replace(scenario, X_CO_initial=_with_translation(
+        scenario.X_CO_initial, [math.nan, -0.1, 1.0]))
+    _assert_build_refuses(scenario, "X_CO_initial")
+
+
+def test_nan_translation_in_desired_pose():
+    scenario = _tutorial()
+    scenario = dataclasses.replace(scenario, X_CO_desired=_with_translation(
+        scenario.X_CO_desired, [0.0, math.nan, 0.75]))
+    _assert_build_refuses(scenario, "X_CO_desired")
+
+
+def test_target_behind_camera_at_start():
+    scenario = _tutorial()
+    scenario = dataclasses.replace(scenario, X_CO_initial=_with_translation(
+        scenario.X_CO_initial, [0.15, -0.1, -1.0]))
+    message = _assert_build_refuses(scenario, "X_CO_initial")
+    assert "behind" in message
+
+
+def test_target_point_outside_image_at_start():
+    # Independently: with no rotation, point (0.1, ·, 0) at x_CO = 0.7, Z = 1 projects
+    # to u = c_u + f_x · 0.8, right of the 640-pixel-wide image.
+    info = CameraInfo(640, 480, math.radians(60.0))
+    assert info.center_x() + info.focal_x() * 0.8 > 639.5
+    assert info.center_x() + info.focal_x() * 0.6 < 639.5  # the others are inside
+    text = TUTORIAL.read_text()
+    start = text.index("X_CO_initial:")
+    end = text.index("\n", start)
+    text = text[:start] + "X_CO_initial: {translation: [0.7, 0.0, 1.0]}" + text[end:]
+    message = _assert_build_refuses(load_scenario(data=text), "X_CO_initial")
+    assert "outside" in message and "behind" not in message
+
+
+def test_target_point_outside_image_at_desired_pose():
+    scenario = _tutorial()
+    scenario = dataclasses.replace(scenario, X_CO_desired=_with_translation(
+        scenario.X_CO_desired, [0.0, 0.6, 0.75]))
+    _assert_build_refuses(scenario, "X_CO_desired")
+
+
+@pytest.mark.parametrize("camera, word", [
+    (CameraIntrinsics(width=0), "width"),
+    (CameraIntrinsics(height=0), "height"),
+    (CameraIntrinsics(width=-640), "width"),
+    (CameraIntrinsics(fov_y_deg=0.0), "fov_y_deg"),
+    (CameraIntrinsics(fov_y_deg=180.0), "fov_y_deg"),
+    (CameraIntrinsics(fov_y_deg=math.nan), "fov_y_deg"),
+])
+def test_bad_camera(camera, word):
+    message = _assert_build_refuses(dataclasses.replace(_tutorial(), camera=camera), "camera")
+    assert word in message
+
+
+def test_bad_camera_from_yaml():
+    text = TUTORIAL.read_text() + "camera: {width: 0, height: 480, fov_y_deg: 60}\n"
+    message = _assert_build_refuses(load_scenario(data=text), "camera")
+    assert "width" in message
+
+
+@pytest.mark.parametrize("replace", [
+    ("gain: 0.5", "gain: 0"), ("gain: 0.5", "gain: -1"), ("gain: 0.5", "gain: .nan"),
+    ("period: 0.04", "period: 0"), ("period: 0.04", "period: -0.04"),
+    ("period: 0.04", "period: .nan"), ("max_steps: 1000", "max_steps: 0"),
+    ("stop_error: 1.0e-6", "stop_error: -1"),
+    ("interaction: current", "interaction: nearest"),
+    ("scheme: ibvs_points", "scheme: ibvs_moments"),
+])
+def test_bad_field_from_yaml(replace):
+    old, new = replace
+    text = TUTORIAL.read_text()
+    assert old in text
+    field = new.split(":")[0]
+    _assert_build_refuses(load_scenario(data=text.replace(old, new)), field)
+
+
+def test_unknown_yaml_key():
+    text = TUTORIAL.read_text() + "gian: 0.5\n"
+    with pytest.raises(ValueError, match="gian"):
+        load_scenario(data=text)
+
+
+def test_unknown_nested_yaml_key():
+    text = TUTORIAL.read_text() + "camera: {width: 640, heigth: 480}\n"
+    with pytest.raises(ValueError, match="heigth"):
+        load_scenario(data=text)
+
+
+# ------------------------------------------------------------------ bad runs
+
+
+def _image_bounds():
+    info = CameraInfo(640, 480, math.radians(60.0))  # the scenarios' default camera
+    return info.width(), info.height()
+
+
+def _points_inside(trace):
+    """Per row, whether every target point is in front of the camera and inside the
+    image (pixel centres at integers, so the image spans [−0.5, size − 0.5])."""
+    width, height = _image_bounds()
+    u = trace[trace.columns_with_prefix("u")]
+    v = trace[trace.columns_with_prefix("v")]
+    Z = trace[trace.columns_with_prefix("Z")]
+    return np.all((Z > 0) & (u >= -0.5) & (u <= width - 0.5)
+                  & (v >= -0.5) & (v <= height - 0.5), axis=1)
+
+
+def _check_features_lost_run(scenario):
+    trace, summary = simulate(scenario)
+    assert summary["status"] == "features_lost"
+    inside = _points_inside(trace)
+    assert not inside[-1], "the run stopped without a point leaving the image"
+    assert np.all(inside[:-1]), "the loss was not reported at the first step it happened"
+    v = trace[V_COLUMNS]
+    assert not np.any(np.isnan(v))
+    np.testing.assert_array_equal(v[-1], np.zeros(6))  # no command once features are lost
+    assert summary["steps"] == len(trace) < scenario.max_steps
+    return trace
+
+
+def test_huge_gain_loses_features():
+    # λ T = 1.6 on the tutorial: the discrete loop overshoots out of the image.
+    scenario = dataclasses.replace(_tutorial(), gain=40.0, period=0.04)
+    _check_features_lost_run(scenario)
+
+
+def test_large_rotation_with_desired_interaction_loses_features():
+    # 150° about the optical axis, target shifted toward the image border, L̂ = L(s*):
+    # the camera retreats and translates, and the points leave the image.
+    text = ROT90_DESIRED.read_text()
+    old = "X_CO_initial: {translation: [0, 0, 0.75], rotation: !AngleAxis {angle_deg: 90,"
+    assert old in text
+    text = text.replace(old, "X_CO_initial: {translation: [0.3, 0, 0.75],"
+                             " rotation: !AngleAxis {angle_deg: 150,")
+    scenario = load_scenario(data=text)
+    assert scenario.interaction == "desired"
+    build(scenario)  # valid at the start
+    _check_features_lost_run(scenario)
+
+
+def test_rot180_current_ends_cleanly_without_inducing_rotation():
+    scenario = load_scenario(filename=ROT180_CURRENT)
+    trace, summary = simulate(scenario)
+    assert summary["status"] in ("diverged", "max_steps")
+    assert not np.any(np.isnan(trace.data))
+    assert len(trace) >= 2
+    tu = trace[["X_CO_tux", "X_CO_tuy", "X_CO_tuz"]][:-1]
+    # θu near π may flip sign: compare magnitudes. No rotation is induced: the target
+    # stays rotated by π about the optical axis.
+    np.testing.assert_allclose(np.linalg.norm(tu, axis=1), math.pi, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(np.abs(tu[:, 2]), math.pi, rtol=0, atol=1e-6)
+    # Nor any angular velocity command.
+    np.testing.assert_allclose(trace[["wx", "wy", "wz"]], 0.0, atol=1e-6)
+    if summary["status"] == "diverged":
+        # The camera retreats along the optical axis (Fig. 34.5).
+        Z = trace[trace.columns_with_prefix("Z")]
+        assert Z[-1].max() > scenario.divergence_depth_ratio * 0.75
+        assert np.all(np.diff(trace["X_CO_z"]) > 0)
