@@ -12,12 +12,10 @@ import math
 import numpy as np
 from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_vs.camera_model import PinholeCamera
-from drake_vs.control.status import ServoStatus
 from drake_vs.diagrams._scenario import (
     check_finite_pose,
     check_points_visible,
@@ -26,8 +24,8 @@ from drake_vs.diagrams._scenario import (
 )
 from drake_vs.features.points import project_points
 from drake_vs.interaction.analytic import INTERACTION_MODES
-from drake_vs.reporting.trace import Trace, write_summary
-from drake_vs.spatial import theta_u_from_rotation
+from drake_vs.diagrams._servo_run import run_servo_loop
+from drake_vs.reporting.trace import write_summary
 from drake_vs.systems import (
     FreeFlyingCamera,
     InteractionMatrixEstimator,
@@ -205,78 +203,25 @@ def build(scenario):
     return diagram
 
 
-def trace_columns(num_features, num_points):
-    """The trace's columns: ViSP's row layout, then status, conditioning, the
-    target points in pixels (u_i, v_i) and their depths."""
-    return (
-        ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
-         "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
-        + [f"s{i}" for i in range(num_features)]
-        + ["status", "condition_number"]
-        + [f"{c}{i}" for i in range(num_points) for c in ("u", "v")]
-        + [f"Z{i}" for i in range(num_points)]
-    )
-
-
 def simulate(scenario, diagram=None):
-    """Runs the loop step by step. Returns (Trace, summary dict).
-
-    Row k holds the pose after k periods, the features measured there and the twist
-    computed from them (applied over the next period), as in the ViSP traces.
-    """
+    """Runs the loop sample by sample (see ``run_servo_loop`` for the row
+    convention and the stop rules). Returns (Trace, summary dict)."""
     r = validate(scenario)
     diagram = diagram or build(scenario)
-    context = diagram.CreateDefaultContext()
-    simulator = Simulator(diagram, context)
-    port = {name: diagram.GetOutputPort(name) for name in (
-        "camera_twist", "status", "error", "features", "X_CO", "image_points",
-        "depths", "condition_number")}
-    num_features = port["features"].size()
-    num_points = r.p_OP.shape[0]
-    trace = Trace(trace_columns(num_features, num_points))
     _, Z_initial = project_points(r.X_CO_initial.GetAsMatrix4(), r.p_OP)
     _, Z_desired = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
-    depth_limit = scenario.divergence_depth_ratio * max(Z_initial.max(), Z_desired.max())
-
-    outcome = "max_steps"
-    simulator.Initialize()
-    for k in range(scenario.max_steps):
-        if k > 0:
-            simulator.AdvanceTo(k * scenario.period)
-        simulator.AdvancePendingEvents()  # The controller samples at t_k.
-        X_CO = port["X_CO"].Eval(context)
-        code = int(port["status"].Eval(context)[0])
-        e = port["error"].Eval(context)
-        Z = port["depths"].Eval(context)
-        v = port["camera_twist"].Eval(context)
-        pose = np.concatenate([
-            X_CO.translation(), theta_u_from_rotation(X_CO.rotation().matrix())])
-        features = port["features"].Eval(context)
-        uv = r.camera.normalized_to_pixel(port["image_points"].Eval(context).reshape(-1, 2))
-        trace.append(np.concatenate([
-            [k, context.get_time()], v, [np.sqrt(e @ e)], pose, features,
-            [code], port["condition_number"].Eval(context), uv.ravel(), Z]))
-        if code == ServoStatus.CONVERGED:
-            outcome = "converged"
-            break
-        if code == ServoStatus.FEATURES_LOST:
-            outcome = "features_lost"
-            break
-        # cond(L̂) = inf only says L̂ lost rank (a status), so it is not checked here.
-        finite = np.all(np.isfinite(np.concatenate([v, pose, features, Z])))
-        if not finite or Z.max() > depth_limit:
-            outcome = "diverged"
-            break
-    last = trace.data[-1]
+    trace, outcome = run_servo_loop(
+        diagram, period=scenario.period, max_steps=scenario.max_steps,
+        camera=r.camera,
+        depth_limit=scenario.divergence_depth_ratio * max(Z_initial.max(), Z_desired.max()))
     e_norm = trace["e_norm"]
+    depths = trace[[f"Z{i}" for i in range(r.p_OP.shape[0])]]
     summary = {
         "diagram": scenario.diagram, "scheme": scenario.scheme,
         "interaction": scenario.interaction if scenario.scheme == "ibvs_points" else None,
-        "status": outcome, "steps": len(trace),
-        "final_time": float(last[1]), "initial_error": float(e_norm[0]),
-        "final_error": float(e_norm[-1]),
-        "min_depth": float(trace[[f"Z{i}" for i in range(num_points)]].min()),
-        "max_depth": float(trace[[f"Z{i}" for i in range(num_points)]].max()),
+        "status": outcome, "steps": len(trace), "final_time": float(trace["t"][-1]),
+        "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
+        "min_depth": float(depths.min()), "max_depth": float(depths.max()),
     }
     return trace, summary
 

@@ -341,3 +341,23 @@ def test_servo_step_nan_pseudo_inverse():
     assert cmd.status == ServoStatus.SINGULAR
     npt.assert_array_equal(cmd.camera_twist, np.zeros(6))
     assert np.all(np.isfinite(cmd.error))
+
+
+def test_pseudo_inverse_never_hands_lapack_a_non_finite_matrix():
+    """LAPACK's SVD can loop forever on inf/NaN, so this runs in a subprocess with a
+    timeout: a hang fails the test instead of stalling the suite."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from drake_vs.control.law import pseudo_inverse\n"
+        "L = np.ones((3, 8, 6)); L[1, 0, 0] = np.inf; L[2, 3, 3] = np.nan\n"
+        "P, rank, sv = pseudo_inverse(L)\n"
+        "assert list(rank) == [1, 0, 0] and np.isfinite(P).all()\n"
+        "P, rank, sv = pseudo_inverse(L[1])\n"
+        "assert rank == 0 and np.isfinite(P).all() and not P.any()\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], timeout=60,
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr

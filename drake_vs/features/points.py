@@ -43,16 +43,20 @@ def point_interaction_matrix(s, Z):
     [−1/Z, 0, x/Z, xy, −(1 + x²), y] and [0, −1/Z, y/Z, 1 + y², −xy, −x].
     """
     s = np.asarray(s, dtype=float)
+    if s.ndim == 1:  # Unbatched fast path: the same rows, in scalars.
+        n = s.size // 2
+        depths = [float(Z)] * n if np.ndim(Z) == 0 else np.asarray(Z, dtype=float).tolist()
+        values = s.tolist()
+        rows = []
+        for i in range(n):
+            x, y, iz = values[2 * i], values[2 * i + 1], 1.0 / depths[i]
+            rows.append((-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y))
+            rows.append((0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x))
+        return np.array(rows)
     xy = s.reshape(s.shape[:-1] + (-1, 2))
     x = xy[..., 0]
     y = xy[..., 1]
     inv_Z = 1.0 / np.broadcast_to(np.asarray(Z, dtype=float), x.shape)
-    if s.ndim == 1:  # Unbatched fast path: the same rows, in scalars.
-        rows = []
-        for x_, y_, iz in zip(x.tolist(), y.tolist(), inv_Z.tolist()):
-            rows.append((-iz, 0.0, x_ * iz, x_ * y_, -(1.0 + x_ * x_), y_))
-            rows.append((0.0, -iz, y_ * iz, 1.0 + y_ * y_, -x_ * y_, -x_))
-        return np.array(rows)
     L = np.zeros(x.shape + (2, 6))
     L[..., 0, 0] = -inv_Z
     L[..., 0, 2] = x * inv_Z

@@ -19,6 +19,16 @@ class Trace:
         self._index = {name: i for i, name in enumerate(self.columns)}
         self._rows = []
 
+    @staticmethod
+    def FromArray(columns, data):
+        """A Trace holding the rows of ``data`` (rows, len(columns))."""
+        trace = Trace(columns)
+        data = np.asarray(data, dtype=float)
+        if data.ndim != 2 or data.shape[1] != len(trace.columns):
+            raise ValueError(f"Trace data has shape {data.shape} for {len(columns)} columns")
+        trace._rows = list(data)
+        return trace
+
     def append(self, row):
         row = np.asarray(row, dtype=float)
         if row.shape != (len(self.columns),):
