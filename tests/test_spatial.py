@@ -21,6 +21,7 @@ from drake_vs.spatial import (
     twist_from_spatial_velocity,
     twist_transform,
 )
+from reference_math import expm_taylor, twist_matrix
 
 AXES = [
     np.array([1.0, 0.0, 0.0]),
@@ -42,25 +43,6 @@ def _random_unit(rng):
 
 def _drake_rotation(angle, axis):
     return RotationMatrix(AngleAxis(angle, np.asarray(axis, dtype=float))).matrix()
-
-
-def _expm_taylor(M, terms=30):
-    """Truncated Taylor series of the matrix exponential."""
-    out = np.eye(M.shape[0])
-    term = np.eye(M.shape[0])
-    for k in range(1, terms):
-        term = term @ M / k
-        out = out + term
-    return out
-
-
-def _hat_twist(v_c):
-    """4×4 matrix of the (v, ω) twist: [[ [ω]×, v ], [0, 0]], built by hand."""
-    v, w = v_c[:3], v_c[3:]
-    M = np.zeros((4, 4))
-    M[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
-    M[:3, 3] = v
-    return M
 
 
 # ---------------------------------------------------------------- skew
@@ -317,7 +299,7 @@ def test_twist_transform_is_adjoint_and_batched():
         X[:3, 3] = p[i]
         v_B = rng.normal(size=6)
         npt.assert_allclose(
-            _hat_twist(V[i] @ v_B), X @ _hat_twist(v_B) @ np.linalg.inv(X), atol=1e-12)
+            twist_matrix(V[i] @ v_B), X @ twist_matrix(v_B) @ np.linalg.inv(X), atol=1e-12)
 
 
 # ---------------------------------------------------------------- se3_exp
@@ -331,7 +313,7 @@ def test_se3_exp_against_taylor_series(w_norm):
         w = w_norm * _random_unit(rng)
         dt = rng.uniform(0.2, 1.0)
         v_c = np.concatenate([v, w / dt])  # |ω dt| = w_norm.
-        expected = _expm_taylor(dt * _hat_twist(v_c))
+        expected = expm_taylor(dt * twist_matrix(v_c))
         npt.assert_allclose(se3_exp(v_c, dt), expected, atol=1e-12, rtol=0)
 
 
@@ -348,7 +330,7 @@ def test_se3_exp_one_parameter_subgroup_and_batch():
     E = se3_exp(vb, dts)
     assert E.shape == (3, 4, 4)
     for i in range(3):
-        npt.assert_allclose(E[i], _expm_taylor(dts[i] * _hat_twist(vb[i]), terms=40), atol=1e-11)
+        npt.assert_allclose(E[i], expm_taylor(dts[i] * twist_matrix(vb[i]), terms=40), atol=1e-11)
 
 
 # ---------------------------------------------------------------- poses

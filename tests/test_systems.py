@@ -25,31 +25,13 @@ from drake_vs.systems import (
     PoseFeatures,
     VisualServoController,
 )
+from reference_math import expm_taylor, twist_matrix
 
 # ------------------------------------------------------------------ helpers
 
 
-def _hat(twist):
-    """4×4 matrix of the body twist (v, ω): [[ω×, v], [0, 0]]."""
-    v, w = np.asarray(twist[:3], float), np.asarray(twist[3:], float)
-    M = np.zeros((4, 4))
-    M[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
-    M[:3, 3] = v
-    return M
-
-
-def _expm(M, terms=30):
-    """Matrix exponential by a plain Taylor series (fine for ‖M‖ ≲ 2)."""
-    result = np.eye(M.shape[0])
-    term = np.eye(M.shape[0])
-    for n in range(1, terms):
-        term = term @ M / n
-        result = result + term
-    return result
-
-
 def _twist_exp(twist, dt):
-    return _expm(_hat(np.asarray(twist, float) * dt))
+    return expm_taylor(twist_matrix(np.asarray(twist, float) * dt))
 
 
 def _pose(rpy, p):

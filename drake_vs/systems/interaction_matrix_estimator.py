@@ -22,21 +22,29 @@ class _Estimate(LeafSystem):
         self._k = k
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._Z_port = self.DeclareVectorInputPort("depths", k // 2)
-        self.DeclareVectorOutputPort("estimate", 12 * k + 2, self._Calc)
+        if estimator.mode == "desired":  # L(s*, Z*) and all it gives, once.
+            self._constant = self._Pack(estimator.L_desired)
+            self.DeclareVectorOutputPort(
+                "estimate", 12 * k + 2,
+                lambda context, output: output.SetFromVector(self._constant),
+                prerequisites_of_calc={self.nothing_ticket()})
+        else:
+            self.DeclareVectorOutputPort("estimate", 12 * k + 2, self._Calc)
+
+    def _Pack(self, L):
+        L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
+        return np.concatenate(
+            [L_pinv.ravel(), (condition_number(sv, rank), rank), L.ravel()])
 
     def _Calc(self, context, output):
         s = self._s_port.Eval(context)
         Z = self._Z_port.Eval(context)
-        if self._estimator.mode == "desired" or (
-                math.isfinite(s @ s + Z @ Z) and Z.min() > 0.0):
-            L = self._estimator(s, Z)
-            L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
-            cond = condition_number(sv, rank)
+        if math.isfinite(s @ s + Z @ Z) and Z.min() > 0.0:
+            output.SetFromVector(self._Pack(self._estimator(s, Z)))
         else:  # L̂ cannot be formed: say so, with zeros rather than NaN.
-            L = np.zeros((self._k, 6))
-            L_pinv, rank, cond = np.zeros((6, self._k)), 0, np.inf
-        output.SetFromVector(np.concatenate(
-            [L_pinv.ravel(), (cond, rank), L.ravel()]))
+            packed = np.zeros(12 * self._k + 2)
+            packed[6 * self._k] = np.inf
+            output.SetFromVector(packed)
 
 
 class InteractionMatrixEstimator(Diagram):
