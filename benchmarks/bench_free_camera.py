@@ -4,6 +4,8 @@ free_camera_ibvs_step_us      median wall time of one closed-loop control step o
                               the tutorial scenario (Simulator.AdvanceTo to the
                               next sample and its events: camera, projector, L̂
                               estimator, controller), no trace recording;
+free_camera_ibvs_whole_run_step_us   one AdvanceTo over the whole run, divided by
+                              the number of steps (no per-step Python loop);
 free_camera_ibvs_traced_step_us   the same through ``simulate``, which also reads
                               every row of the trace out of the diagram;
 free_camera_ibvs_math_us      the layer-2 math of one step alone (projection, L̂,
@@ -44,6 +46,19 @@ def step_times_us(scenario):
     return 1e6 * np.array(times)
 
 
+def whole_run_step_us(scenario):
+    """Wall time of one Simulator.AdvanceTo over the whole run, per control step."""
+    diagram = build(scenario)
+    per_step = []
+    for _ in range(REPEATS):
+        simulator = Simulator(diagram)
+        simulator.Initialize()
+        start = time.perf_counter()
+        simulator.AdvanceTo((scenario.max_steps - 1) * scenario.period)
+        per_step.append((time.perf_counter() - start) / scenario.max_steps)
+    return 1e6 * statistics.median(per_step)
+
+
 def traced_step_us(scenario):
     diagram = build(scenario)
     per_step = []
@@ -80,6 +95,7 @@ def main():
     print(f"free_camera_ibvs_step_us: {np.median(steps):.1f}"
           f"   (mean {steps.mean():.1f}, p90 {np.percentile(steps, 90):.1f},"
           f" {len(steps)} steps)")
+    print(f"free_camera_ibvs_whole_run_step_us: {whole_run_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_traced_step_us: {traced_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_math_us: {math_step_us(tutorial):.1f}")
     for scheme in ("pbvs_cto", "pbvs_cstar_tc"):
