@@ -1,0 +1,1 @@
+"""Image feature detection and matching (layer 2, OpenCV)."""
