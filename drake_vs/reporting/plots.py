@@ -64,6 +64,14 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
     ax.plot(p[:, 0], p[:, 1], p[:, 2], "b-")
     ax.scatter(*p[0], color="b", marker="o", label="start")
     ax.scatter(0, 0, 0, color="r", marker="x", s=60, label="desired")
+    # One scale on all three axes, so that round-off on an axis the camera does not
+    # move along is not blown up into a path.
+    points = np.vstack([p, np.zeros((1, 3))])
+    middle = 0.5 * (points.max(axis=0) + points.min(axis=0))
+    half = max(0.5 * np.ptp(points, axis=0).max(), 0.5)
+    ax.set_xlim(middle[0] - half, middle[0] + half)
+    ax.set_ylim(middle[1] - half, middle[1] + half)
+    ax.set_zlim(middle[2] - half, middle[2] + half)
     ax.set_xlabel("x (cm)")
     ax.set_ylabel("y (cm)")
     ax.set_zlabel("z (cm)")
