@@ -1,0 +1,289 @@
+"""Coloured-disk detection: sub-pixel blob centroids and depth look-up (layer 2).
+
+numpy + OpenCV only (no pydrake). Pixel coordinates follow Drake's convention:
+the centre of pixel (row 0, column 0) is at (u, v) = (0, 0), u to the right and
+v down, so the image covers −0.5 ≤ u ≤ width − 0.5 (see ``PinholeCamera``).
+
+Segmentation is done in HSV (OpenCV's 8-bit HSV: H in [0, 180), S and V in
+[0, 255]), not by RGB thresholds: VTK's default camera headlight renders
+obliquely seen surfaces darker, and a dark red (value ~ 90/255) must still be
+red (drake-facts §2a, lighting gotcha).
+
+Centroid. The binary mask of the largest acceptable connected component gives
+the blob; its centroid is then refined with a *soft* weight: for a pixel that
+mixes a disk colour with a grey (achromatic) background, the chroma
+max(R, G, B) − min(R, G, B) is linear in the covered fraction α, so
+w = clip(chroma / chroma_interior, 0, 1) estimates α on the anti-aliased rim
+(and is 1 inside). Weighted moments m10/m00, m01/m00 of w over the component
+grown by two pixels are then unbiased to a few hundredths of a pixel even for
+radius-6 disks, where the purely binary moments of the digitised mask err by
+up to ~0.15 px. On an image without anti-aliasing (every pixel inside or out)
+the soft weight reduces to the binary moments.
+
+Perspective bias. The centroid of the *image* of a disk (an ellipse) is not the
+projection of the disk's centre: the nearer half of the disk covers more image
+area, so the centroid is shifted towards the nearer side by about
+f·(R/Z)²·sin θ·cos θ pixels (disk radius R, depth Z, tilt θ of the disk's
+normal from the line of sight). For R = 0.02 m, f = 580 px, θ = 40° that is
+0.32 px at Z = 0.6 m and 0.11 px at 1.0 m; it vanishes for a fronto-parallel
+disk and shrinks as (R/Z)², so it is small for small (or distant) disks. It is
+a smooth, consistent offset, so a visual-servoing loop that learns its desired
+features s* from an image taken at the goal pose sees no error from it at
+convergence.
+"""
+
+import dataclasses
+from typing import Sequence, Tuple
+
+import cv2
+import numpy as np
+
+HsvRange = Tuple[Tuple[int, int, int], Tuple[int, int, int]]
+
+
+@dataclasses.dataclass(frozen=True)
+class DiskColor:
+    """A named colour class as one or more inclusive HSV boxes (OpenCV 8-bit HSV).
+
+    Attributes:
+        name: the colour's name (used in messages and reports).
+        hsv_ranges: ((h_lo, s_lo, v_lo), (h_hi, s_hi, v_hi)) boxes, inclusive,
+            whose union is the colour; red needs two (hue near 0 and near 180).
+    """
+
+    name: str
+    hsv_ranges: Tuple[HsvRange, ...]
+
+    def __post_init__(self):
+        ranges = tuple(
+            (tuple(int(x) for x in lo), tuple(int(x) for x in hi))
+            for lo, hi in self.hsv_ranges)
+        if not ranges:
+            raise ValueError(f"DiskColor {self.name!r} needs at least one HSV range")
+        for lo, hi in ranges:
+            if len(lo) != 3 or len(hi) != 3:
+                raise ValueError(f"DiskColor {self.name!r}: HSV bounds need 3 values")
+            if not (0 <= lo[0] <= hi[0] <= 179):
+                raise ValueError(f"DiskColor {self.name!r}: hue bounds must satisfy "
+                                 f"0 <= lo <= hi <= 179, got {lo[0]}, {hi[0]}")
+            for k in (1, 2):
+                if not (0 <= lo[k] <= hi[k] <= 255):
+                    raise ValueError(f"DiskColor {self.name!r}: S/V bounds must "
+                                     f"satisfy 0 <= lo <= hi <= 255")
+        object.__setattr__(self, "hsv_ranges", ranges)
+
+    def mask(self, hsv):
+        """uint8 mask (255 = this colour) of an (H, W, 3) uint8 HSV image."""
+        out = None
+        for lo, hi in self.hsv_ranges:
+            m = cv2.inRange(hsv, np.array(lo, np.uint8), np.array(hi, np.uint8))
+            out = m if out is None else cv2.bitwise_or(out, m)
+        return out
+
+    def hue_mask(self, hsv, margin=4):
+        """Mask of the pixels whose hue alone lies in this colour's ranges ± margin.
+
+        Mixing with a grey background leaves the hue unchanged, so the
+        anti-aliased rim of a disk keeps its hue while losing saturation.
+        """
+        out = np.zeros(hsv.shape[:2], np.uint8)
+        h = hsv[..., 0].astype(np.int16)
+        for (h_lo, _, _), (h_hi, _, _) in self.hsv_ranges:
+            lo, hi = h_lo - margin, h_hi + margin
+            m = (h >= lo) & (h <= hi)
+            if lo < 0:                      # wrap around hue 0 / 180
+                m |= h >= 180 + lo
+            if hi > 179:
+                m |= h <= hi - 180
+            out[m] = 255
+        return out
+
+
+# S ≥ 100 and V ≥ 50 keep shaded (value ~ 90/255) disks and reject the grey plate.
+RED = DiskColor("red", (((0, 100, 50), (10, 255, 255)),
+                        ((170, 100, 50), (179, 255, 255))))
+GREEN = DiskColor("green", (((45, 100, 50), (85, 255, 255)),))
+BLUE = DiskColor("blue", (((100, 100, 50), (135, 255, 255)),))
+YELLOW = DiskColor("yellow", (((20, 100, 50), (35, 255, 255)),))
+
+#: The target's four disks, in point order 0..3.
+DEFAULT_COLORS = (RED, GREEN, BLUE, YELLOW)
+
+
+@dataclasses.dataclass(frozen=True)
+class DiskDetections:
+    """One detection per requested colour, in the colours' order.
+
+    Attributes:
+        names: the colours' names.
+        uv: (N, 2) sub-pixel centroids (u, v) in Drake's pixel convention; 0 where
+            not found.
+        area: (N,) blob areas in pixels (the soft weight's sum); 0 where not found.
+        found: (N,) bool.
+    """
+
+    names: Tuple[str, ...]
+    uv: np.ndarray
+    area: np.ndarray
+    found: np.ndarray
+
+    def __len__(self):
+        return len(self.names)
+
+    @property
+    def all_found(self):
+        return bool(np.all(self.found))
+
+
+def _as_rgb(rgb):
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] not in (3, 4):
+        raise ValueError(f"detect_disks expects an (H, W, 3|4) image, got {rgb.shape}")
+    if rgb.dtype != np.uint8:
+        raise ValueError(f"detect_disks expects uint8 pixels, got {rgb.dtype}")
+    return np.ascontiguousarray(rgb[..., :3])
+
+
+def _aspect(stats_mask):
+    """Ratio of the principal axes of a binary mask (1 for a disk)."""
+    m = cv2.moments(stats_mask, binaryImage=True)
+    if m["m00"] <= 0:
+        return np.inf
+    a, b, c = m["mu20"], m["mu11"], m["mu02"]
+    root = np.sqrt(max((a - c) ** 2 + 4.0 * b * b, 0.0))
+    lam_max, lam_min = 0.5 * (a + c + root), 0.5 * (a + c - root)
+    if lam_min <= 0:
+        return np.inf
+    return float(np.sqrt(lam_max / lam_min))
+
+
+_GROW = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))   # 2-px rim
+
+
+def _soft_centroid(rgb, hsv, color, component, bbox):
+    """Chroma-weighted centroid of one component (see the module docstring)."""
+    x, y, w, h = bbox
+    H, W = component.shape
+    x0, y0 = max(x - 3, 0), max(y - 3, 0)
+    x1, y1 = min(x + w + 3, W), min(y + h + 3, H)
+    comp = component[y0:y1, x0:x1]
+    crop = rgb[y0:y1, x0:x1]
+    grown = cv2.dilate(comp, _GROW)
+    core = cv2.erode(comp, np.ones((3, 3), np.uint8))
+    c = crop.max(axis=2).astype(np.float32) - crop.min(axis=2).astype(np.float32)
+    inside = c[core > 0] if np.any(core) else c[comp > 0]
+    c_ref = float(np.median(inside)) if inside.size else 0.0
+    if c_ref <= 0.0:
+        weight = (comp > 0).astype(np.float32)
+    else:
+        weight = np.clip(c / np.float32(c_ref), 0.0, 1.0)
+        # The rim counts only where its hue matches; the core always counts fully.
+        rim = (grown > 0) & (color.hue_mask(hsv[y0:y1, x0:x1]) > 0)
+        weight = np.where(core > 0, 1.0, np.where((comp > 0) | rim, weight, 0.0))
+        weight = weight.astype(np.float32)
+    m = cv2.moments(weight, binaryImage=False)
+    if m["m00"] <= 0:
+        return None, 0.0
+    # Pixel (row i, column j) has its centre at (u, v) = (j, i): no half-pixel
+    # offset, which is exactly what OpenCV's moments use.
+    uv = np.array([x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]])
+    return uv, float(m["m00"])
+
+
+def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
+                 min_area_px: float = 12.0, max_aspect: float = 6.0,
+                 soft: bool = True) -> DiskDetections:
+    """Finds one disk per colour and its sub-pixel centroid.
+
+    For each colour, the HSV mask is split into 8-connected components; those
+    smaller than ``min_area_px`` or more elongated than ``max_aspect`` (ratio
+    of principal axes; a disk seen at 80° from its normal gives ~5.8) are
+    discarded, and the largest remaining one is the disk. If it touches the
+    image border it is reported as not found, because its centroid would be
+    biased towards the image centre.
+
+    Args:
+        rgb: (H, W, 3) RGB or (H, W, 4) RGBA uint8 image (``ImageRgba8U.data``).
+        colors: the colours to find, in the output order.
+        min_area_px: smallest accepted blob area, in pixels.
+        max_aspect: largest accepted ratio of the blob's principal axes.
+        soft: refine with the chroma-weighted (anti-aliasing aware) centroid;
+            False gives the plain binary moments of the component.
+
+    Returns:
+        DiskDetections, in the order of ``colors``; never NaN.
+    """
+    rgb = _as_rgb(rgb)
+    colors = tuple(colors)
+    H, W = rgb.shape[:2]
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    n = len(colors)
+    uv = np.zeros((n, 2))
+    area = np.zeros(n)
+    found = np.zeros(n, dtype=bool)
+    for k, color in enumerate(colors):
+        mask = color.mask(hsv)
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(
+            mask, connectivity=8, ltype=cv2.CV_32S)
+        order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1   # skip background 0
+        for label in order:
+            if stats[label, cv2.CC_STAT_AREA] < min_area_px:
+                break
+            x, y, w, h = (int(v) for v in stats[label, :4])
+            component = np.zeros((H, W), np.uint8)
+            component[y:y + h, x:x + w] = labels[y:y + h, x:x + w] == label
+            if _aspect(component[y:y + h, x:x + w]) > max_aspect:
+                continue
+            if x <= 0 or y <= 0 or x + w >= W or y + h >= H:
+                break                               # cut by the border: lost
+            if soft:
+                centre, a = _soft_centroid(rgb, hsv, color, component,
+                                           (x, y, w, h))
+            else:
+                m = cv2.moments(component[y:y + h, x:x + w], binaryImage=True)
+                centre = np.array([x + m["m10"] / m["m00"], y + m["m01"] / m["m00"]])
+                a = float(m["m00"])
+            if centre is not None and np.all(np.isfinite(centre)):
+                uv[k], area[k], found[k] = centre, a, True
+            break
+    return DiskDetections(names=tuple(c.name for c in colors), uv=uv, area=area,
+                          found=found)
+
+
+def depth_at(depth_image, uv, radius_px: float = 2.0):
+    """Median depth of the valid pixels in a small disk around a pixel position.
+
+    Args:
+        depth_image: (H, W) or (H, W, 1) float depth image in metres, where 0
+            (too close) and +inf (too far) mark invalid pixels, as in Drake's
+            ``depth_image_32f``; NaN is treated as invalid too.
+        uv: (u, v) in Drake's pixel convention.
+        radius_px: radius of the disk of pixels, around uv, that is sampled.
+
+    Returns:
+        (depth, valid): the median of the finite, positive depths in the disk,
+        and True; or (0.0, False) when there is none (never NaN).
+    """
+    depth = np.asarray(depth_image)
+    if depth.ndim == 3 and depth.shape[2] == 1:
+        depth = depth[..., 0]
+    if depth.ndim != 2:
+        raise ValueError(f"depth_at expects an (H, W) or (H, W, 1) image, got {depth.shape}")
+    u, v = (float(x) for x in np.asarray(uv, dtype=float).reshape(2))
+    if not (np.isfinite(u) and np.isfinite(v) and np.isfinite(radius_px)):
+        return 0.0, False
+    r = max(float(radius_px), 0.0)
+    H, W = depth.shape
+    j0, j1 = max(int(np.floor(u - r)), 0), min(int(np.ceil(u + r)), W - 1)
+    i0, i1 = max(int(np.floor(v - r)), 0), min(int(np.ceil(v + r)), H - 1)
+    if j0 > j1 or i0 > i1:
+        return 0.0, False
+    jj, ii = np.meshgrid(np.arange(j0, j1 + 1), np.arange(i0, i1 + 1))
+    near = (jj - u) ** 2 + (ii - v) ** 2 <= r * r
+    if not np.any(near):            # r < distance to every pixel centre: nearest one
+        near = (np.abs(jj - np.rint(u)) < 0.5) & (np.abs(ii - np.rint(v)) < 0.5)
+    values = depth[i0:i1 + 1, j0:j1 + 1][near].astype(float)
+    values = values[np.isfinite(values) & (values > 0.0)]
+    if values.size == 0:
+        return 0.0, False
+    return float(np.median(values)), True
