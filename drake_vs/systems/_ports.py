@@ -1,8 +1,8 @@
-"""Small helpers shared by the systems: period checks and RigidTransform values."""
+"""Small helpers shared by the systems: argument checks, RigidTransform values and
+splitting a packed output."""
 
 import math
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 
@@ -24,14 +24,8 @@ def rigid_transform_value():
 
 
 def to_matrix(X):
-    """RigidTransform → 4×4 numpy array."""
+    """RigidTransform → 4×4 numpy array (the layer-1 pose representation)."""
     return X.GetAsMatrix4()
-
-
-def to_rigid_transform(X):
-    """4×4 numpy array → RigidTransform, without re-checking that R is a rotation:
-    the layer-1 maps keep it orthonormal to machine precision."""
-    return RigidTransform.MakeUnchecked(np.asarray(X)[:3])
 
 
 def export_split(builder, port, named_sizes):
