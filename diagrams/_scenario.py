@@ -5,6 +5,9 @@ import math
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_vs.features.points import project_points
+from drake_vs.interaction.analytic import INTERACTION_MODES
+
 
 def load_scenario_file(schema, *, filename=None, data=None):
     """Loads ``schema`` (a dataclass) from YAML with ``yaml_load_typed``."""
@@ -36,8 +39,6 @@ def check_finite_pose(name, transform):
 
 def check_points_visible(name, X_CO, p_OP, camera):
     """Raises unless every target point is in front of the camera and in the image."""
-    from drake_vs.features.points import project_points
-
     s, Z = project_points(X_CO, p_OP)
     for i, z in enumerate(Z):
         if not z > 0.0:
@@ -49,3 +50,19 @@ def check_points_visible(name, X_CO, p_OP, camera):
             raise ValueError(
                 f"{name}: target point {i} falls outside the "
                 f"{camera.width}×{camera.height} image")
+
+
+def check_servo_fields(scenario, diagram_name):
+    """The checks every servo scenario shares: ``diagram``, ``interaction``,
+    ``gain``, ``period``, ``divergence_depth_ratio``, ``max_steps``, ``stop_error``."""
+    if scenario.diagram != diagram_name:
+        raise ValueError(f"diagram: expected {diagram_name!r}, got {scenario.diagram!r}")
+    if scenario.interaction not in INTERACTION_MODES:
+        raise ValueError(f"interaction: unknown {scenario.interaction!r};"
+                         f" expected one of {INTERACTION_MODES}")
+    for name in ("gain", "period", "divergence_depth_ratio"):
+        check_positive_number(name, getattr(scenario, name))
+    if not (isinstance(scenario.max_steps, int) and scenario.max_steps >= 1):
+        raise ValueError(f"max_steps: must be an integer ≥ 1, got {scenario.max_steps!r}")
+    if not (isinstance(scenario.stop_error, (int, float)) and scenario.stop_error >= 0):
+        raise ValueError(f"stop_error: must be ≥ 0, got {scenario.stop_error!r}")

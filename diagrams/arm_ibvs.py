@@ -32,11 +32,11 @@ from drake_vs.diagrams._scenario import (
     check_finite_pose,
     check_points_visible,
     check_positive_number,
+    check_servo_fields,
     load_scenario_file,
 )
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.features.points import project_points
-from drake_vs.interaction.analytic import INTERACTION_MODES
 from drake_vs.models import ConfigureParser
 from drake_vs.scenes.arm import (
     TARGET_POINTS_O,
@@ -107,17 +107,8 @@ def _camera_config(scenario):
 
 def validate(scenario):
     """Checks every field; raises ValueError naming the first bad one."""
-    if scenario.diagram != "arm_ibvs":
-        raise ValueError(f"diagram: expected 'arm_ibvs', got {scenario.diagram!r}")
-    if scenario.interaction not in INTERACTION_MODES:
-        raise ValueError(f"interaction: unknown {scenario.interaction!r};"
-                         f" expected one of {INTERACTION_MODES}")
-    for name in ("gain", "period", "fov_y_deg", "divergence_depth_ratio"):
-        check_positive_number(name, getattr(scenario, name))
-    if not (isinstance(scenario.max_steps, int) and scenario.max_steps >= 1):
-        raise ValueError(f"max_steps: must be an integer ≥ 1, got {scenario.max_steps!r}")
-    if not (isinstance(scenario.stop_error, (int, float)) and scenario.stop_error >= 0):
-        raise ValueError(f"stop_error: must be ≥ 0, got {scenario.stop_error!r}")
+    check_servo_fields(scenario, "arm_ibvs")
+    check_positive_number("fov_y_deg", scenario.fov_y_deg)
     if not (isinstance(scenario.damping, (int, float)) and scenario.damping >= 0):
         raise ValueError(f"damping: must be ≥ 0, got {scenario.damping!r}")
     if (len(scenario.image_size) != 2

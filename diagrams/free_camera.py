@@ -19,11 +19,10 @@ from drake_vs.camera_model import PinholeCamera
 from drake_vs.diagrams._scenario import (
     check_finite_pose,
     check_points_visible,
-    check_positive_number,
+    check_servo_fields,
     load_scenario_file,
 )
 from drake_vs.features.points import project_points
-from drake_vs.interaction.analytic import INTERACTION_MODES
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.reporting.trace import write_summary
 from drake_vs.systems import (
@@ -99,23 +98,13 @@ class _Resolved:
 
 def validate(scenario):
     """Checks every field; raises ValueError naming the first bad one."""
-    if scenario.diagram != "free_camera":
-        raise ValueError(f"diagram: expected 'free_camera', got {scenario.diagram!r}")
+    check_servo_fields(scenario, "free_camera")
     if scenario.scheme not in SCHEMES:
         raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of {SCHEMES}")
-    if scenario.interaction not in INTERACTION_MODES:
-        raise ValueError(f"interaction: unknown {scenario.interaction!r};"
-                         f" expected one of {INTERACTION_MODES}")
-    for name in ("gain", "period", "divergence_depth_ratio"):
-        check_positive_number(name, getattr(scenario, name))
     for name in ("max_linear_speed", "max_angular_speed"):
         value = getattr(scenario, name)
         if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
             raise ValueError(f"{name}: must be positive (or .inf), got {value!r}")
-    if not (isinstance(scenario.max_steps, int) and scenario.max_steps >= 1):
-        raise ValueError(f"max_steps: must be an integer ≥ 1, got {scenario.max_steps!r}")
-    if not (isinstance(scenario.stop_error, (int, float)) and scenario.stop_error >= 0):
-        raise ValueError(f"stop_error: must be ≥ 0, got {scenario.stop_error!r}")
     try:
         p_OP = np.array(scenario.target_points, dtype=float)
     except ValueError:
