@@ -14,14 +14,17 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The main job: the rendered arm servoing its wrist camera (dynamic plant, headless);
+# it prints where its outputs are (trace, summary, plots, meshcat.html).
 demo: $(STAMP)
-	$(VENV)/bin/drake-vs run diagrams/free_camera_tutorial.yaml --out $(OUT)/demo
+	$(VENV)/bin/drake-vs run diagrams/arm_ibvs.yaml --out $(OUT)/demo
 
 test: $(STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_free_camera.py
+	$(PY) benchmarks/bench_arm.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -1,15 +1,16 @@
-"""Kinematic eye-in-hand IBVS on the Viper 850 (no dynamics).
+"""Eye-in-hand IBVS on the Viper 850: the arm servoes its rendered wrist camera to
+the image it was shown.
 
 rendered wrist camera (RgbdSensor on ``link6`` at ``camera_optical``) →
 FeatureDetector → InteractionMatrixEstimator → VisualServoController →
-JointSpaceMapper (camera twist, q → q̇) → Integrator (q) →
-MultibodyPositionToGeometryPose → SceneGraph (drake-facts §2c, pattern C).
+JointSpaceMapper (camera twist, q → q̇) → the arm station (``AddArmStation``:
+kinematic ∫q̇, or the dynamic plant tracking ∫q̇ with its joint PD controllers).
 
-The plant is not in the builder (kinematic only): its geometry poses come from q, and
-the camera hangs on the SceneGraph frame of ``link6`` (drake-facts §2a). The desired
-features are taught by showing: the arm is placed (by inverse kinematics) where the
-camera sees the target at ``X_CO_desired``, the scene is rendered once and the disks
-detected; s* and Z* are what the detector measured there.
+The desired features are taught by showing (34.7) by default: the arm is placed
+(inverse kinematics) where the camera sees the target at ``X_CO_desired``, the
+scene is rendered once and the disks detected; s* and Z* are what the detector
+measured there, through the same (possibly miscalibrated) intrinsics as the loop.
+``desired_features: model`` projects the target model instead.
 """
 
 import dataclasses
@@ -17,16 +18,11 @@ import math
 
 import numpy as np
 from pydrake.common.schema import Transform
-from pydrake.common.value import AbstractValue
-from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams, SceneGraph
+from pydrake.geometry import Rgba
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, Integrator
-from pydrake.systems.rendering import MultibodyPositionToGeometryPose
-from pydrake.systems.sensors import CameraConfig, RgbdSensor
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
+from pydrake.systems.sensors import CameraConfig
 
 from drake_vs.diagrams._scenario import (
     check_finite_pose,
@@ -37,24 +33,27 @@ from drake_vs.diagrams._scenario import (
 )
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.features.points import project_points
-from drake_vs.models import ConfigureParser
-from drake_vs.scenes.arm import (
-    TARGET_POINTS_O,
-    VIPER850_Q_READY,
-    AddFloor,
-    AddTarget,
-    AddViper850,
+from drake_vs.scenes.arm import TARGET_POINTS_O, VIPER850_Q_READY
+from drake_vs.scenes.arm_station import (
+    ARM_DYNAMICS,
+    RENDERER_NAME,
+    AddArmStation,
+    PdGains,
 )
-from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
-from drake_vs.spatial import rotation_from_theta_u, theta_u_from_rotation
+from drake_vs.scenes.camera_ik import solve_camera_ik
+from drake_vs.scenes.rgbd_camera import AddRgbdCamera, CameraModelFromConfig
+from drake_vs.spatial import theta_u_from_rotation
 from drake_vs.systems import (
     FeatureDetector,
     InteractionMatrixEstimator,
     JointSpaceMapper,
     VisualServoController,
 )
+from drake_vs.systems.frame_pose import FramePoseFromPositions
 
-_RENDERER = "vtk"
+DEPTH_SOURCES = ("measured", "desired")
+CAMERA_PATH_COLOR = Rgba(1.0, 0.0, 1.0, 1.0)
+DESIRED_FEATURE_SOURCES = ("taught", "model")
 
 
 @dataclasses.dataclass
@@ -63,10 +62,15 @@ class Scenario:
 
     ``X_WO`` is the target plate's pose in the world (the arm's base is the world
     origin), ``X_CO_desired`` the plate in the camera frame at the goal, ``q_initial``
-    the arm's start [rad]. A run stops when ‖e‖ < stop_error (``converged``), after
-    max_steps (``max_steps``), when a disk is lost (``features_lost``) or a depth
-    exceeds divergence_depth_ratio × the largest initial or desired depth
-    (``diverged``).
+    the arm's start [rad]. ``dynamics`` is "kinematic" or "dynamic" (the plant with
+    joint PD control, ``time_step``, ``pd_gains``). ``depth``: the L̂ estimator's Z
+    from the depth image ("measured") or Z* ("desired"). ``desired_features``:
+    "taught" (rendered at the goal) or "model" (projected). ``intrinsics_error``: the
+    detector's intrinsics (f_x, f_y, c_u, c_v) are the true ones × (1 + error).
+
+    A run stops when ‖e‖ < stop_error (``converged``), after max_steps
+    (``max_steps``), when a disk is lost (``features_lost``) or a depth exceeds
+    divergence_depth_ratio × the largest initial or desired depth (``diverged``).
     """
 
     diagram: str = "arm_ibvs"
@@ -81,7 +85,15 @@ class Scenario:
         default_factory=lambda: list(VIPER850_Q_READY))
     X_WO: Transform = dataclasses.field(default_factory=Transform)
     X_CO_desired: Transform = dataclasses.field(default_factory=Transform)
+    dynamics: str = "kinematic"
+    time_step: float = 2e-3
+    pd_gains: PdGains = dataclasses.field(default_factory=PdGains)
+    depth: str = "measured"
+    desired_features: str = "taught"
+    intrinsics_error: float = 0.0
     damping: float = 0.0
+    singular_threshold: float = 0.0
+    position_limit_time_constant: float = 0.1
     divergence_depth_ratio: float = 5.0
 
 
@@ -102,15 +114,40 @@ def _camera_config(scenario):
     width, height = scenario.image_size
     return CameraConfig(name="wrist", width=width, height=height,
                         focal=CameraConfig.FovDegrees(y=scenario.fov_y_deg),
-                        depth=True, z_near=0.05, z_far=3.0, renderer_name=_RENDERER)
+                        depth=True, z_near=0.05, z_far=3.0,
+                        renderer_name=RENDERER_NAME, renderer_class="RenderEngineVtk",
+                        X_PB=Transform(base_frame="viper850::camera_optical"))
+
+
+def _check_choice(name, value, choices):
+    if value not in choices:
+        raise ValueError(f"{name}: unknown {value!r}; expected one of {choices}")
 
 
 def validate(scenario):
     """Checks every field; raises ValueError naming the first bad one."""
     check_servo_fields(scenario, "arm_ibvs")
     check_positive_number("fov_y_deg", scenario.fov_y_deg)
-    if not (isinstance(scenario.damping, (int, float)) and scenario.damping >= 0):
-        raise ValueError(f"damping: must be ≥ 0, got {scenario.damping!r}")
+    check_positive_number("time_step", scenario.time_step)
+    check_positive_number("position_limit_time_constant",
+                          scenario.position_limit_time_constant)
+    if scenario.position_limit_time_constant <= scenario.period:
+        # q̇ is held over a period: a step of length T toward a limit at most
+        # T/τ of the way there never crosses it only if T < τ.
+        raise ValueError(
+            f"position_limit_time_constant: must exceed the period "
+            f"{scenario.period:.4g} s, got {scenario.position_limit_time_constant!r}")
+    _check_choice("dynamics", scenario.dynamics, ARM_DYNAMICS)
+    _check_choice("depth", scenario.depth, DEPTH_SOURCES)
+    _check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
+    for name in ("damping", "singular_threshold"):
+        value = getattr(scenario, name)
+        if not (isinstance(value, (int, float)) and 0 <= value < math.inf):
+            raise ValueError(f"{name}: must be finite and ≥ 0, got {value!r}")
+    if not (isinstance(scenario.intrinsics_error, (int, float))
+            and abs(scenario.intrinsics_error) < 0.5):
+        raise ValueError(f"intrinsics_error: must be in (−0.5, 0.5), got "
+                         f"{scenario.intrinsics_error!r}")
     if (len(scenario.image_size) != 2
             or not all(isinstance(v, int) and v > 0 for v in scenario.image_size)):
         raise ValueError(f"image_size: expected [width, height], got {scenario.image_size!r}")
@@ -120,151 +157,116 @@ def validate(scenario):
     X_WO = check_finite_pose("X_WO", scenario.X_WO)
     X_CdO = check_finite_pose("X_CO_desired", scenario.X_CO_desired)
     config = _camera_config(scenario)
-    camera = CameraModelFromConfig(config)
-    check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), TARGET_POINTS_O, camera)
+    check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), TARGET_POINTS_O,
+                         CameraModelFromConfig(config))
     return _Resolved(q, X_WO, X_CdO, config)
 
 
-class _Scene:
-    """The arm, floor and plate in a MultibodyPlant registered with a SceneGraph that
-    renders with VTK; the plant itself is kinematic (not added to a builder)."""
-
-    def __init__(self, builder, X_WO):
-        self.scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
-        self.scene_graph.AddRenderer(_RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
-        plant = self.plant = MultibodyPlant(0.0)
-        plant.RegisterAsSourceForSceneGraph(self.scene_graph)
-        parser = ConfigureParser(Parser(plant))
-        self.arm = AddViper850(plant, parser)
-        AddFloor(plant, parser)
-        AddTarget(plant, parser, X_WO=X_WO)
-        plant.Finalize()
-        self.camera_frame = plant.GetFrameByName("camera_optical", self.arm)
-        self.plate_frame = plant.GetFrameByName("plate")
-        # MultibodyPositionToGeometryPose does not own the plant: the systems built
-        # with it (JointSpaceMapper, CameraTargetPose) keep it alive in the diagram.
-        self.to_pose = builder.AddNamedSystem(
-            "to_geometry_pose", MultibodyPositionToGeometryPose(plant))
-        builder.Connect(self.to_pose.get_output_port(),
-                        self.scene_graph.get_source_pose_port(plant.get_source_id()))
-
-    def add_camera(self, builder, config):
-        body = self.camera_frame.body()
-        color, depth = config.MakeCameras()
-        sensor = builder.AddNamedSystem("rgbd_sensor_wrist", RgbdSensor(
-            parent_id=self.plant.GetBodyFrameIdOrThrow(body.index()),
-            X_PB=self.camera_frame.GetFixedPoseInBodyFrame(),
-            color_camera=color, depth_camera=depth))
-        builder.Connect(self.scene_graph.get_query_output_port(),
-                        sensor.query_object_input_port())
-        return sensor
+def _model_camera(scenario, config):
+    """The intrinsics the detector is given: the true ones × (1 + intrinsics_error)."""
+    true = CameraModelFromConfig(config)
+    scale = 1.0 + scenario.intrinsics_error
+    return dataclasses.replace(true, focal_x=true.focal_x * scale,
+                               focal_y=true.focal_y * scale,
+                               center_x=true.center_x * scale,
+                               center_y=true.center_y * scale)
 
 
-class CameraTargetPose(LeafSystem):
-    """q (the arm's positions) → X_CO, the plate in the camera frame (abstract
-    RigidTransform), from a private plant context."""
-
-    def __init__(self, plant, arm, camera_frame, plate_frame):
-        super().__init__()
-        self._plant, self._arm = plant, arm
-        self._frames = (camera_frame, plate_frame)
-        self._plant_context = plant.CreateDefaultContext()
-        self._q = self.DeclareVectorInputPort("position", plant.num_positions(arm))
-        self.DeclareAbstractOutputPort(
-            "X_CO", lambda: AbstractValue.Make(RigidTransform()), self._Calc)
-
-    def _Calc(self, context, output):
-        output.set_value(self.CalcX_CO(self._q.Eval(context)))
-
-    def CalcX_CO(self, q):
-        self._plant.SetPositions(self._plant_context, self._arm, np.asarray(q, float))
-        return self._plant.CalcRelativeTransform(self._plant_context, *self._frames)
+def _add_camera_and_detector(builder, station, r, camera):
+    sensor = AddRgbdCamera(builder, r.camera_config, plant=station.plant,
+                           scene_graph=station.scene_graph)
+    detector = FeatureDetector.AddToBuilder(builder, sensor, camera=camera)
+    return sensor, detector
 
 
-def solve_camera_ik(plant, arm, camera_frame, plate_frame, X_CdO, q_guess,
-                    *, iterations=100, tolerance=1e-12):
-    """Newton iterations on q so that X_CO(q) = X_CdO. Returns q (6,).
+def teach(scenario, r=None):
+    """The desired configuration and image: q* by inverse kinematics, then s*, Z*
+    (taught: rendered and detected there; model: projected). Also checks what the
+    camera sees at q_initial.
+
+    Returns:
+        dict with q_desired (None for a model-based goal the arm cannot reach),
+        s_star, Z_star, initial_depths.
 
     Raises:
-        ValueError: if they do not converge (pose unreachable from ``q_guess``).
+        ValueError: if X_CO_desired is unreachable or the disks are not all seen
+            (and ranged) at the desired or the initial configuration.
     """
-    context = plant.CreateDefaultContext()
-    q = np.array(q_guess, dtype=float)
-    world = plant.world_frame()
-    X_WO = plant.CalcRelativeTransform(context, world, plate_frame)  # Welded.
-    X_WCd = X_WO.multiply(X_CdO.inverse())
-    for _ in range(iterations):
-        plant.SetPositions(context, arm, q)
-        X_WC = plant.CalcRelativeTransform(context, world, camera_frame)
-        # Error as a spatial displacement in world: [rotation vector; translation].
-        R_err = X_WCd.rotation().multiply(X_WC.rotation().inverse())
-        w = theta_u_from_rotation(R_err.matrix())
-        p = X_WCd.translation() - X_WC.translation()
-        err = np.concatenate([w, p])
-        if err @ err < tolerance ** 2:
-            return q
-        J = plant.CalcJacobianSpatialVelocity(
-            context, JacobianWrtVariable.kV, camera_frame, np.zeros(3), world, world)
-        q = q + np.linalg.lstsq(J, err, rcond=None)[0]
-    raise ValueError("X_CO_desired: inverse kinematics did not converge")
-
-
-def _teach(r):
-    """Renders and detects once at the desired configuration. Returns
-    (q_desired, s*, Z*, detector outputs at q_initial)."""
+    r = r or validate(scenario)
     builder = DiagramBuilder()
-    scene = _Scene(builder, r.X_WO)
-    sensor = scene.add_camera(builder, r.camera_config)
-    detector = builder.AddNamedSystem(
-        "detector", FeatureDetector(camera=CameraModelFromConfig(r.camera_config)))
-    builder.Connect(sensor.GetOutputPort("color_image"), detector.GetInputPort("color_image"))
-    builder.Connect(sensor.GetOutputPort("depth_image_32f"),
-                    detector.GetInputPort("depth_image_32f"))
-    builder.ExportInput(scene.to_pose.get_input_port(), "q")
-    for name in ("features", "visibility", "depths"):
-        builder.ExportOutput(detector.GetOutputPort(name), name)
+    station = AddArmStation(builder, X_WO=r.X_WO, q_initial=r.q_initial)
+    camera = _model_camera(scenario, r.camera_config)
+    _, detector = _add_camera_and_detector(builder, station, r, camera)
+    builder.ExportInput(station.velocity_command, "unused_velocity")
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
+    diagram.get_input_port(0).FixValue(context, np.zeros(6))
+    integrator = diagram.GetSubsystemByName("velocity_integrator")
 
     def detect(q):
-        diagram.get_input_port(0).FixValue(context, q)
-        return {name: diagram.GetOutputPort(name).Eval(context).copy()
+        integrator.set_integral_value(
+            integrator.GetMyMutableContextFromRoot(context), q)
+        detector_context = detector.GetMyContextFromRoot(context)
+        return {name: detector.GetOutputPort(name).Eval(detector_context).copy()
                 for name in ("features", "visibility", "depths")}
 
-    q_desired = solve_camera_ik(scene.plant, scene.arm, scene.camera_frame,
-                                scene.plate_frame, r.X_CdO, r.q_initial)
-    at_desired = detect(q_desired)
-    if not np.all(at_desired["visibility"] == 1) or not np.all(at_desired["depths"] > 0):
-        raise ValueError("X_CO_desired: the camera does not see (and range) all disks there")
+    try:
+        q_desired = solve_camera_ik(station.plant, station.arm, station.camera_frame,
+                                    station.plate_frame, r.X_CdO, r.q_initial)
+    except ValueError:
+        if scenario.desired_features == "taught":
+            raise ValueError("X_CO_desired: the arm cannot reach it (inverse "
+                             "kinematics from q_initial did not converge)") from None
+        q_desired = None  # A model-based goal may be out of reach: the loop will tell.
     at_initial = detect(r.q_initial)
     if not np.all(at_initial["visibility"] == 1):
         raise ValueError(f"q_initial: disks not seen: visibility {at_initial['visibility']}")
-    return q_desired, at_desired["features"], at_desired["depths"], at_initial
+    if scenario.desired_features == "model":
+        s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), TARGET_POINTS_O)
+    else:
+        at_desired = detect(q_desired)
+        if not (np.all(at_desired["visibility"] == 1) and np.all(at_desired["depths"] > 0)):
+            raise ValueError("X_CO_desired: the camera does not see (and range) all "
+                             "disks there")
+        s_star, Z_star = at_desired["features"], at_desired["depths"]
+    return dict(q_desired=q_desired, s_star=s_star, Z_star=Z_star,
+                initial_depths=at_initial["depths"])
 
 
-def build(scenario, *, taught=None):
+def build(scenario, *, taught=None, meshcat=None):
     """Returns (Diagram, info dict) of ``scenario``'s closed loop.
 
     Exported outputs: ``camera_twist``, ``status``, ``error``, ``features``,
-    ``desired_features``, ``condition_number``, ``X_CO`` (from q),
-    ``image_points`` (= features), ``depths``, ``visibility``, ``q``,
-    ``velocity_command``, ``manipulability``.
+    ``desired_features``, ``condition_number``, ``X_CO`` (from the arm's q),
+    ``image_points`` (= features), ``depths``, ``visibility``, ``q`` (measured),
+    ``velocity_command``, ``manipulability``, ``X_WC`` (the camera in the world).
+
+    Args:
+        scenario: a Scenario.
+        taught: a ``teach(scenario)`` result to reuse (it renders once more
+            otherwise).
+        meshcat: a ``pydrake.geometry.Meshcat`` to draw the scene, the camera's
+            path and its frustum in, or None.
     """
     r = validate(scenario)
-    q_desired, s_star, Z_star, at_initial = taught or _teach(r)
-    camera = CameraModelFromConfig(r.camera_config)
+    taught = taught or teach(scenario, r)
+    s_star, Z_star = taught["s_star"], taught["Z_star"]
+    camera = _model_camera(scenario, r.camera_config)
     builder = DiagramBuilder()
-    scene = _Scene(builder, r.X_WO)
-    sensor = scene.add_camera(builder, r.camera_config)
-    detector = builder.AddNamedSystem("detector", FeatureDetector(camera=camera))
-    builder.Connect(sensor.GetOutputPort("color_image"), detector.GetInputPort("color_image"))
-    builder.Connect(sensor.GetOutputPort("depth_image_32f"),
-                    detector.GetInputPort("depth_image_32f"))
+    station = AddArmStation(
+        builder, X_WO=r.X_WO, q_initial=r.q_initial, dynamics=scenario.dynamics,
+        time_step=scenario.time_step, pd_gains=scenario.pd_gains)
+    sensor, detector = _add_camera_and_detector(builder, station, r, camera)
     n = detector.num_points
     estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
         mode=scenario.interaction, desired_features=s_star, desired_depths=Z_star))
     builder.Connect(detector.GetOutputPort("features"), estimator.GetInputPort("features"))
-    builder.Connect(detector.GetOutputPort("depths"), estimator.GetInputPort("depths"))
+    if scenario.depth == "measured":
+        depths = detector.GetOutputPort("depths")
+    else:
+        depths = builder.AddNamedSystem(
+            "desired_depths", ConstantVectorSource(Z_star)).get_output_port()
+    builder.Connect(depths, estimator.GetInputPort("depths"))
     desired = builder.AddNamedSystem("desired_features", ConstantVectorSource(s_star))
     controller = builder.AddNamedSystem("controller", VisualServoController(
         num_features=2 * n, gain=scenario.gain, period=scenario.period,
@@ -275,17 +277,27 @@ def build(scenario, *, taught=None):
         builder.Connect(estimator.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(detector.GetOutputPort("visibility"), controller.GetInputPort("visibility"))
     mapper = builder.AddNamedSystem("mapper", JointSpaceMapper(
-        plant=scene.plant, camera_frame=scene.camera_frame, model_instance=scene.arm,
-        damping=scenario.damping))
-    integrator = builder.AddNamedSystem("integrator", Integrator(r.q_initial))
+        plant=station.plant, camera_frame=station.camera_frame,
+        model_instance=station.arm, damping=scenario.damping,
+        singular_threshold=scenario.singular_threshold,
+        position_limit_time_constant=scenario.position_limit_time_constant))
     builder.Connect(controller.GetOutputPort("camera_twist"),
                     mapper.GetInputPort("camera_twist"))
-    builder.Connect(integrator.get_output_port(), mapper.GetInputPort("position"))
-    builder.Connect(mapper.GetOutputPort("velocity_command"), integrator.get_input_port())
-    builder.Connect(integrator.get_output_port(), scene.to_pose.get_input_port())
-    pose = builder.AddNamedSystem("X_CO", CameraTargetPose(
-        scene.plant, scene.arm, scene.camera_frame, scene.plate_frame))
-    builder.Connect(integrator.get_output_port(), pose.get_input_port())
+    # The mapper sees q sampled at the control ticks (the twist changes only there
+    # too), so q̇ is computed once per period and held, as a robot controller
+    # receiving joint velocities at the camera rate would hold it.
+    sampled_q = builder.AddNamedSystem("sampled_position", ZeroOrderHold(
+        scenario.period, station.plant.num_positions(station.arm)))
+    builder.Connect(station.position, sampled_q.get_input_port())
+    builder.Connect(sampled_q.get_output_port(), mapper.GetInputPort("position"))
+    builder.Connect(mapper.GetOutputPort("velocity_command"), station.velocity_command)
+    pose = builder.AddNamedSystem("X_CO", FramePoseFromPositions(
+        plant=station.plant, model_instance=station.arm, frame_A=station.camera_frame,
+        frame_B=station.plate_frame, output_name="X_CO"))
+    builder.Connect(station.position, pose.get_input_port())
+    if meshcat is not None:
+        _add_meshcat(builder, station, sensor, CameraModelFromConfig(r.camera_config),
+                     meshcat, scenario.period)
 
     for name in ("camera_twist", "status", "error"):
         builder.ExportOutput(controller.GetOutputPort(name), name)
@@ -293,17 +305,31 @@ def build(scenario, *, taught=None):
     builder.ExportOutput(desired.get_output_port(), "desired_features")
     builder.ExportOutput(estimator.GetOutputPort("condition_number"), "condition_number")
     builder.ExportOutput(pose.GetOutputPort("X_CO"), "X_CO")
-    builder.ExportOutput(detector.GetOutputPort("features"), "image_points")
-    builder.ExportOutput(detector.GetOutputPort("depths"), "depths")
-    builder.ExportOutput(detector.GetOutputPort("visibility"), "visibility")
-    builder.ExportOutput(integrator.get_output_port(), "q")
+    for name, exported in (("features", "image_points"), ("depths", "depths"),
+                           ("visibility", "visibility")):
+        builder.ExportOutput(detector.GetOutputPort(name), exported)
+    builder.ExportOutput(station.position, "q")
     for name in ("velocity_command", "manipulability"):
         builder.ExportOutput(mapper.GetOutputPort(name), name)
+    builder.ExportOutput(sensor.GetOutputPort("body_pose_in_world"), "X_WC")
     diagram = builder.Build()
-    diagram.set_name(f"arm_ibvs_{scenario.interaction}")
-    info = dict(camera=camera, q_desired=q_desired, s_star=s_star, Z_star=Z_star,
-                initial_depths=at_initial["depths"], X_CdO=r.X_CdO)
+    diagram.set_name(f"arm_ibvs_{scenario.interaction}_{scenario.dynamics}")
+    info = dict(taught, camera=camera, X_CdO=r.X_CdO, X_WO=r.X_WO)
     return diagram, info
+
+
+def _add_meshcat(builder, station, sensor, camera, meshcat, period):
+    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+
+    from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
+
+    MeshcatVisualizer.AddToBuilder(builder, station.scene_graph, meshcat,
+                                   MeshcatVisualizerParams(publish_period=period))
+    # Magenta: the arm's links are orange.
+    CameraPathVisualizer.AddToBuilder(builder, meshcat,
+                                      sensor.GetOutputPort("body_pose_in_world"),
+                                      camera, period=period, color=CAMERA_PATH_COLOR,
+                                      tube_radius=0.003)
 
 
 def pose_error(X_CO, X_CdO):
@@ -313,56 +339,46 @@ def pose_error(X_CO, X_CdO):
     return float(np.linalg.norm(X_CO.translation() - X_CdO.translation())), angle
 
 
-def simulate(scenario, built=None):
-    """Runs the loop period by period (``run_servo_loop``). Returns (Trace, summary);
-    the summary also holds the final X_CO pose error from q. ``built`` is an
-    optional (diagram, info) pair from ``build``."""
+def simulate(scenario, built=None, **run_options):
+    """Runs the loop period by period (``run_servo_loop``; ``run_options`` go
+    there). Returns (Trace, summary); the summary's pose error compares the
+    plant's final X_CO (from its q) with X_CO_desired. ``built`` is an optional
+    (diagram, info) pair from ``build``."""
     diagram, info = built or build(scenario)
     depth_limit = scenario.divergence_depth_ratio * max(
         info["Z_star"].max(), info["initial_depths"].max())
+    camera = info["camera"]
     trace, outcome = run_servo_loop(
-        diagram, period=scenario.period, max_steps=scenario.max_steps,
-        camera=info["camera"], depth_limit=depth_limit)
-    X_CO_final = np.eye(4)
-    X_CO_final[:3, 3] = [trace[f"X_CO_{c}"][-1] for c in "xyz"]
-    X_CO_final[:3, :3] = rotation_from_theta_u(
-        np.array([trace[f"X_CO_tu{c}"][-1] for c in "xyz"]))
-    dp, dtheta = pose_error(RigidTransform(X_CO_final), info["X_CdO"])
+        diagram, period=scenario.period, max_steps=scenario.max_steps, camera=camera,
+        depth_limit=depth_limit,
+        desired_pixels=camera.normalized_to_pixel(info["s_star"].reshape(-1, 2)),
+        **run_options)
+    pose = diagram.GetSubsystemByName("X_CO")
+    X_CO_final = pose.CalcPose([trace[f"q{i}"][-1] for i in range(1, 7)])
+    dp, dtheta = pose_error(X_CO_final, info["X_CdO"])
     e_norm = trace["e_norm"]
     summary = {
         "diagram": scenario.diagram, "interaction": scenario.interaction,
+        "dynamics": scenario.dynamics, "depth": scenario.depth,
+        "desired_features": scenario.desired_features,
+        "intrinsics_error": scenario.intrinsics_error,
         "status": outcome, "steps": len(trace), "final_time": float(trace["t"][-1]),
         "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
-        "final_position_error_m": dp, "final_rotation_error_deg": math.degrees(dtheta),
-        "q_desired": [float(v) for v in info["q_desired"]],
+        "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
+        "final_pose_error_mm": 1e3 * dp,
+        "final_pose_error_deg": math.degrees(dtheta),
+        "q_final": [float(trace[f"q{i}"][-1]) for i in range(1, 7)],
+        "q_desired": (None if info["q_desired"] is None
+                      else [float(v) for v in info["q_desired"]]),
     }
     return trace, summary
 
 
 def run(scenario, out_dir, *, meshcat=False):
-    """Simulates ``scenario`` and writes trace.csv, summary.json and plots.png into
-    ``out_dir``. Returns the summary. (The Meshcat recording is not there yet.)"""
-    import os
-    import time
+    """Simulates ``scenario`` and writes trace.csv, summary.json, plots.png and
+    meshcat.html (a recording that plays offline) into ``out_dir``; with
+    ``meshcat=True`` the scene is also served live while it runs. Returns the
+    summary."""
+    from drake_vs.diagrams._arm_report import run_and_report
 
-    from drake_vs.reporting.plots import plot_servo_run
-    from drake_vs.reporting.trace import write_summary
-
-    if meshcat:
-        raise ValueError("--meshcat: the arm_ibvs loop does not draw Meshcat yet")
-    os.makedirs(out_dir, exist_ok=True)
-    start = time.perf_counter()
-    built = build(scenario)
-    trace, summary = simulate(scenario, built)
-    summary["wall_time_s"] = time.perf_counter() - start
-    trace.write_csv(os.path.join(out_dir, "trace.csv"))
-    write_summary(os.path.join(out_dir, "summary.json"), summary)
-    info = built[1]
-    camera = info["camera"]
-    plot_servo_run(
-        trace, desired_pixels=camera.normalized_to_pixel(info["s_star"].reshape(-1, 2)),
-        image_size=(camera.width, camera.height), X_CdO=info["X_CdO"].GetAsMatrix4(),
-        path=os.path.join(out_dir, "plots.png"),
-        title=f"arm_ibvs ({scenario.interaction}): {summary['status']} after "
-              f"{summary['steps']} steps")
-    return summary
+    return run_and_report(scenario, out_dir, live=meshcat)

@@ -1,8 +1,12 @@
-# Kinematic eye-in-hand IBVS on the Viper 850 (diagrams/arm_ibvs.py): the wrist
-# camera starts ~0.65 m above the plate, turned ~35° about its optical axis and a few
-# cm off, and servoes to the plate centred and 0.55 m in front of it (teach by
+# Eye-in-hand IBVS on the Viper 850 (diagrams/arm_ibvs.py), the demo: the wrist
+# camera starts 0.6 m above the plate, turned 40° about its optical axis and
+# ~12 cm off, and servoes to the plate centred and 0.55 m in front of it (teach by
 # showing: s*, Z* are detected in an image rendered at the desired configuration).
+# The arm is the dynamic plant: its joint PD controllers track ∫q̇ (time_step
+# 2 ms by default; 1 ms gives the same result at twice the physics cost).
 diagram: arm_ibvs
+dynamics: dynamic
+time_step: 2.0e-3
 interaction: current
 gain: 3.0
 period: 0.03333333333333333
@@ -14,8 +18,11 @@ image_size: [320, 240]
 # detected image stops changing over a ~0.2 mm / 0.1° set of poses (tilt about x_C
 # traded against translation along y_C), so the 0.1° test bound is not met reliably.
 fov_y_deg: 45.0
-# VIPER850_Q_READY + (3, -4, 5, 2, -3, 35)° [rad].
-q_initial: [0.05235987755982988, -1.6406094968746698, 3.2288591161895095, 0.03490658503988659, 1.5184364492350666, 0.6108652381980153]
+# The camera at (−9, 7, −5) cm in the goal's camera frame (x right, y down, z along
+# the optical axis: 5 cm farther from the plate), turned 40° about its optical axis
+# and tilted by 4° and −3° about x and y; the arm's q there by inverse kinematics
+# [rad].
+q_initial: [0.14153788419716196, -1.3244218212895043, 3.003928965196089, -0.08590469783032283, 1.4795530559218, 0.8500781982050808]
 # The plate's front face 5 mm above the floor under the ready camera, turned 180°
 # about the vertical so that the ready pose sees it as RollPitchYaw(π, 0, 0).
 X_WO: {translation: [0.48, 0.0, 0.005], rotation: !Rpy {deg: [0, 0, 180]}}

@@ -198,10 +198,11 @@ def simulate(scenario, diagram=None):
     r = validate(scenario)
     diagram = diagram or build(scenario)
     _, Z_initial = project_points(r.X_CO_initial.GetAsMatrix4(), r.p_OP)
-    _, Z_desired = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    s_desired, Z_desired = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    desired_pixels = r.camera.normalized_to_pixel(s_desired.reshape(-1, 2))
     trace, outcome = run_servo_loop(
         diagram, period=scenario.period, max_steps=scenario.max_steps,
-        camera=r.camera,
+        camera=r.camera, desired_pixels=desired_pixels,
         depth_limit=scenario.divergence_depth_ratio * max(Z_initial.max(), Z_desired.max()))
     e_norm = trace["e_norm"]
     depths = trace[[f"Z{i}" for i in range(r.p_OP.shape[0])]]
@@ -210,6 +211,7 @@ def simulate(scenario, diagram=None):
         "interaction": scenario.interaction if scenario.scheme == "ibvs_points" else None,
         "status": outcome, "steps": len(trace), "final_time": float(trace["t"][-1]),
         "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
+        "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
         "min_depth": float(depths.min()), "max_depth": float(depths.max()),
     }
     return trace, summary

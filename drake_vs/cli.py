@@ -24,6 +24,8 @@ def run_command(args):
     summary = module.run(scenario, args.out, **({"meshcat": True} if args.meshcat else {}))
     print(f"{args.scenario}: {summary['status']} after {summary['steps']} steps, "
           f"final error {summary['final_error']:.3g}; outputs in {args.out}/")
+    for name, path in summary.get("outputs", {}).items():
+        print(f"  {name}: {path}")
     return 0
 
 

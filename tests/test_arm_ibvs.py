@@ -52,32 +52,67 @@ def test_scenario_start_sees_all_disks_turned_about_the_optical_axis():
     np.testing.assert_allclose(info["Z_star"], Z_desired, atol=3e-3)
 
 
-@pytest.mark.parametrize("interaction", ["current", "desired", "mean"])
-def test_loop_converges_to_the_desired_camera_pose(interaction):
-    scenario = arm_ibvs.load_scenario(filename=SCENARIO)
-    scenario.interaction = interaction
-    trace, summary = arm_ibvs.simulate(scenario)
+def _assert_reaches_the_goal(scenario, trace, summary):
+    """The issue's bar: < 0.3 px RMS in the image, < 1 mm / 0.1° for the camera
+    pose from the arm's q (not from the detector)."""
     assert summary["status"] in ("converged", "max_steps"), summary
-    assert summary["status"] == "converged" or summary["final_error"] < 1e-3, summary
+    assert summary["final_pixel_error_rms"] < 0.3, summary
+    assert summary["final_pose_error_mm"] < 1.0, summary
+    assert summary["final_pose_error_deg"] < 0.1, summary
+    # Independently of the summary: the last q through the plant's kinematics.
+    X_CO = RigidTransform(_final_X_CO(trace))
+    dp, dtheta = arm_ibvs.pose_error(X_CO, arm_ibvs.validate(scenario).X_CdO)
+    assert dp < 1e-3 and math.degrees(dtheta) < 0.1
+
+
+@pytest.mark.parametrize("interaction, depth", [
+    ("current", "measured"), ("desired", "measured"), ("mean", "measured"),
+    ("current", "desired"), ("mean", "desired")])
+def test_loop_converges_to_the_desired_camera_pose(interaction, depth):
+    scenario = arm_ibvs.load_scenario(filename=SCENARIO)
+    scenario.dynamics = "kinematic"
+    scenario.interaction, scenario.depth = interaction, depth
+    trace, summary = arm_ibvs.simulate(scenario)
     assert summary["steps"] <= scenario.max_steps
-    # The error falls monotonically at first (exponential decrease, λ T ≈ 0.067).
+    _assert_reaches_the_goal(scenario, trace, summary)
+    # The error falls monotonically at first (exponential decrease, λ T ≈ 0.1).
     e = trace["e_norm"]
     assert e[30] < 0.25 * e[0]
-    X_CO = RigidTransform(_final_X_CO(trace))
-    X_CdO = arm_ibvs.validate(scenario).X_CdO
-    dp, dtheta = arm_ibvs.pose_error(X_CO, X_CdO)
-    assert dp < 1e-3, summary
-    assert math.degrees(dtheta) < 0.1, summary
     # The depths stayed sane (no retreat) and every disk stayed in view.
     Z = trace[[f"Z{i}" for i in range(4)]]
     assert Z.min() > 0.5 and Z.max() < 0.75
+    # The trace carries the joints and the pixel error, consistent with the rest.
+    assert trace["pixel_error_rms"][0] > 20 * trace["pixel_error_rms"][-1]
+    np.testing.assert_allclose(
+        [trace[f"q{i}"][0] for i in range(1, 7)], scenario.q_initial, atol=1e-12)
+
+
+def test_dynamic_arm_converges_like_the_kinematic_one():
+    scenario = arm_ibvs.load_scenario(filename=SCENARIO)
+    scenario.dynamics = "dynamic"
+    trace, summary = arm_ibvs.simulate(scenario)
+    _assert_reaches_the_goal(scenario, trace, summary)
+    assert summary["status"] == "converged"
+
+
+def test_miscalibrated_intrinsics_with_taught_features_still_reach_the_pose():
+    # 34.7: s* taught through the same wrong intrinsics — the error vanishes where
+    # the image matches, wherever the calibration is off.
+    scenario = arm_ibvs.load_scenario(filename=SCENARIO)
+    scenario.dynamics = "kinematic"
+    scenario.intrinsics_error = 0.05
+    trace, summary = arm_ibvs.simulate(scenario)
+    _assert_reaches_the_goal(scenario, trace, summary)
 
 
 def test_validate_rejects_bad_fields():
     scenario = arm_ibvs.load_scenario(filename=SCENARIO)
     for field, value in (("diagram", "free_camera"), ("interaction", "nope"),
                          ("gain", 0.0), ("q_initial", [0.0] * 5),
-                         ("image_size", [320])):
+                         ("image_size", [320]), ("dynamics", "floating"),
+                         ("depth", "sonar"), ("desired_features", "guess"),
+                         ("intrinsics_error", 0.7), ("time_step", -1e-3),
+                         ("position_limit_time_constant", 0.01)):
         bad = arm_ibvs.load_scenario(filename=SCENARIO)
         setattr(bad, field, value)
         with pytest.raises(ValueError, match=field):

@@ -61,3 +61,33 @@ def test_no_lcm_publishers_and_two_cameras_share_the_opt_out():
     names = [s.get_name() for s in builder.GetSystems()]
     assert "rgbd_sensor_a" in names and "rgbd_sensor_b" in names
     assert not any("LcmPublisher" in n or "image_to_lcm" in n for n in names)
+
+
+def test_detector_added_to_a_sensor_checks_the_image_size_at_build_time():
+    import dataclasses
+
+    from pydrake.math import RigidTransform
+
+    from drake_vs.scenes.arm import VIPER850_Q_READY
+    from drake_vs.scenes.arm_station import AddArmStation
+    from drake_vs.systems.feature_detector import FeatureDetector
+
+    builder = DiagramBuilder()
+    station = AddArmStation(builder, X_WO=RigidTransform([0.48, 0, 0]),
+                            q_initial=VIPER850_Q_READY)
+    config = CameraConfig(name="wrist", width=320, height=240, depth=True,
+                          renderer_name="vtk",
+                          X_PB=Transform(base_frame="viper850::camera_optical"))
+    sensor = AddRgbdCamera(builder, config, plant=station.plant,
+                           scene_graph=station.scene_graph)
+    # Default: the sensor's own intrinsics.
+    detector = FeatureDetector.AddToBuilder(builder, sensor)
+    assert detector.camera == CameraModelFromConfig(config)
+    # A model of another size is refused before anything is simulated.
+    wrong = dataclasses.replace(detector.camera, width=640, height=480)
+    with pytest.raises(ValueError, match="640×480.*320×240"):
+        FeatureDetector.AddToBuilder(builder, sensor, camera=wrong, name="other")
+    # A miscalibrated model of the right size is accepted.
+    scaled = dataclasses.replace(detector.camera, focal_x=1.05 * detector.camera.focal_x)
+    assert FeatureDetector.AddToBuilder(builder, sensor, camera=scaled,
+                                        name="miscalibrated").camera == scaled

@@ -252,3 +252,31 @@ def test_perspective_disks_on_a_tilted_plate(distance, tilt_deg):
     npt.assert_allclose(bias[:, 0], predicted, atol=0.05)
     assert np.all(np.abs(bias[:, 1]) < 0.05)
     assert np.all(np.linalg.norm(bias, axis=1) < 0.4)
+
+
+@pytest.mark.parametrize("size", [(320, 240), (643, 481)])
+def test_windowed_search_finds_the_same_components_as_whole_frame_labelling(size):
+    """The detector labels only windows found on a pooled mask; on cluttered
+    images (many blobs of each colour, some touching each other or the border,
+    tiny specks, odd image sizes) that must give exactly the components that
+    labelling the whole frame gives."""
+    from drake_vs.vision import disks
+
+    width, height = size
+    rng = np.random.default_rng(7)
+    for trial in range(6):
+        circles = [(rng.uniform(-5, width + 5), rng.uniform(-5, height + 5),
+                    rng.uniform(0.6, 20.0), DISK_RGB[rng.choice(list(DISK_RGB))])
+                   for _ in range(40)]
+        rgb = render(width, height, circles=circles, rng=rng)
+        hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+        windows = disks._search_windows(disks._any_color_mask(hsv, DEFAULT_COLORS))
+        assert 1 < len(windows) < 60
+        for color in DEFAULT_COLORS:
+            whole = disks._blobs_by_area(hsv, color, [(0, 0, width, height)])
+            found = disks._blobs_by_area(hsv, color, windows)
+            assert len(whole) > 0
+            assert [(b.area, b.bbox) for b in found] == [(b.area, b.bbox) for b in whole]
+            for a, b in zip(found, whole):
+                assert a.crop_origin == b.crop_origin
+                npt.assert_array_equal(a.crop, b.crop)

@@ -178,7 +178,8 @@ def scale_to_velocity_limits(qdot, lower, upper):
     q = np.where(finite[..., None], qdot, 0.0)
     bound = np.where(q > 0.0, upper, np.where(q < 0.0, lower, np.inf))
     safe_q = np.where(q != 0.0, q, 1.0)
-    ratio = np.where(q != 0.0, bound / safe_q, np.inf)  # ≥ 0 by the sign checks.
+    with np.errstate(over="ignore"):  # A huge ratio (tiny q̇_i) is no constraint.
+        ratio = np.where(q != 0.0, bound / safe_q, np.inf)  # ≥ 0 by the sign checks.
     scale = np.minimum(1.0, np.min(ratio, axis=-1, initial=np.inf))
     scale = np.where(finite, scale, 0.0)
     return q * scale[..., None], scale

@@ -119,6 +119,46 @@ class FeatureDetector(LeafSystem):
     def colors(self):
         return self._colors
 
+    @property
+    def camera(self):
+        """The PinholeCamera that maps pixels to normalised coordinates."""
+        return self._camera
+
+    @staticmethod
+    def AddToBuilder(builder, sensor, *, camera=None, name="detector", **kwargs):
+        """Adds a FeatureDetector fed by ``sensor`` (an RgbdSensor in ``builder``):
+        its ``color_image`` and ``depth_image_32f`` are connected.
+
+        Args:
+            builder: the DiagramBuilder holding ``sensor``.
+            sensor: an ``RgbdSensor``.
+            camera: the PinholeCamera the detector converts pixels with; by default
+                the sensor's own color intrinsics. A deliberately different model
+                (a miscalibration) must still have the sensor's image size.
+            name: the detector's name in the diagram.
+            kwargs: the other FeatureDetector arguments.
+
+        Returns:
+            The FeatureDetector.
+
+        Raises:
+            ValueError: if ``camera``'s image size is not the sensor's (at build
+                time, rather than at the first frame).
+        """
+        intrinsics = sensor.default_color_render_camera().core().intrinsics()
+        if camera is None:
+            camera = PinholeCamera.FromCameraInfo(intrinsics)
+        elif (camera.width, camera.height) != (intrinsics.width(), intrinsics.height()):
+            raise ValueError(
+                f"FeatureDetector: the camera model is {camera.width}×{camera.height}, "
+                f"the sensor renders {intrinsics.width()}×{intrinsics.height()}")
+        detector = builder.AddNamedSystem(name, FeatureDetector(camera=camera, **kwargs))
+        builder.Connect(sensor.GetOutputPort("color_image"),
+                        detector.GetInputPort("color_image"))
+        builder.Connect(sensor.GetOutputPort("depth_image_32f"),
+                        detector.GetInputPort("depth_image_32f"))
+        return detector
+
     def _MakeOutputCalc(self, field):
         def calc(context, output):
             output.SetFromVector(getattr(self._detection.Eval(context), field))

@@ -18,6 +18,7 @@ from drake_vs.control.joint_space import (
     joint_velocity_from_twist,
     scale_to_velocity_limits,
 )
+from drake_vs.control.joint_limits import position_limited_velocity_bounds
 from drake_vs.control.law import DEFAULT_RCOND
 from drake_vs.spatial import reorder_twist
 from drake_vs.systems._ports import check_positive
@@ -72,7 +73,11 @@ class JointSpaceMapper(LeafSystem):
     h = ½ Σ ((q_i − q̄_i)/Δq_i)² (``joint_limit_avoidance_gradient``, joints with
     infinite limits ignored), projected onto the null space of the task Jacobian:
     it never changes J q̇, and does nothing for a 6-dof arm at a regular pose.
-    Finally q̇ is scaled uniformly (direction kept) into the velocity limits. Any
+    Finally q̇ is scaled uniformly (direction kept) into the velocity limits,
+    tightened near the position limits so that no joint moves toward a limit
+    faster than (distance to it)/τ (``position_limited_velocity_bounds``,
+    τ = ``position_limit_time_constant``): q never leaves its range; the arm slows
+    and stops at the first limit it meets. Any
     non-finite input gives q̇ = 0 (and manipulability 0 if q is not finite).
 
     The system has no state and direct feedthrough from every input. It keeps a
@@ -95,6 +100,9 @@ class JointSpaceMapper(LeafSystem):
             lower ≤ 0 ≤ upper; default the plant's (URDF ``velocity``) for the
             instance.
         joint_limit_gain: k ≥ 0 of the joint-limit secondary task; 0 disables it.
+        position_limit_time_constant: τ > 0 [s] of the approach to a position
+            limit (the plant's limits for the instance), or None to ignore the
+            position limits.
         mode: "twist" or "direct".
         num_features: k, the error size (mode="direct" only).
         gain: λ > 0 (mode="direct" only); numeric parameter 0 of the context.
@@ -103,7 +111,8 @@ class JointSpaceMapper(LeafSystem):
     def __init__(self, *, plant, camera_frame, model_instance, damping=0.0,
                  singular_threshold=0.0, rcond=DEFAULT_RCOND,
                  velocity_lower_limits=None, velocity_upper_limits=None,
-                 joint_limit_gain=0.0, mode="twist", num_features=None, gain=None):
+                 joint_limit_gain=0.0, position_limit_time_constant=0.1,
+                 mode="twist", num_features=None, gain=None):
         super().__init__()
         if not plant.is_finalized():
             raise ValueError("JointSpaceMapper needs a finalized MultibodyPlant")
@@ -117,6 +126,9 @@ class JointSpaceMapper(LeafSystem):
         if not (np.isfinite(joint_limit_gain) and joint_limit_gain >= 0.0):
             raise ValueError(
                 f"joint_limit_gain must be finite and ≥ 0, got {joint_limit_gain!r}")
+        if position_limit_time_constant is not None:
+            check_positive("position_limit_time_constant", position_limit_time_constant)
+        self._limit_tau = position_limit_time_constant
         self._plant = plant
         self._frame = camera_frame
         self._instance = model_instance
@@ -137,6 +149,8 @@ class JointSpaceMapper(LeafSystem):
         # joints, as GetVelocitiesFromArray / the instance state port order them).
         self._v_indices = plant.GetVelocitiesFromArray(
             model_instance, np.arange(plant.num_velocities(), dtype=float)).astype(int)
+        if nq != nv:  # Quaternion joints: q and q̇ do not pair up one to one.
+            self._limit_tau = None
         if self._joint_limit_gain > 0.0 and nq != nv:
             raise ValueError(
                 "joint_limit_gain > 0 needs nq == nv (no quaternion joints) in the arm")
@@ -236,8 +250,11 @@ class JointSpaceMapper(LeafSystem):
             result = direct_joint_law(
                 L @ J, self._error_port.Eval(context), gain, **options)
             sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
-        qdot, _ = scale_to_velocity_limits(
-            result.joint_velocity, self._v_lower, self._v_upper)
+        lower, upper = self._v_lower, self._v_upper
+        if self._limit_tau is not None:
+            lower, upper = position_limited_velocity_bounds(
+                q, self._q_lower, self._q_upper, lower, upper, self._limit_tau)
+        qdot, _ = scale_to_velocity_limits(result.joint_velocity, lower, upper)
         value.set_value((qdot, float(sigma[-1])))
 
     def _CalcVelocity(self, context, output):

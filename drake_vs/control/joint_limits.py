@@ -1,0 +1,44 @@
+"""Joint position limits as velocity bounds: the arm may approach a limit but not
+cross it (layer 2, plain numpy)."""
+
+import numpy as np
+
+
+def position_limited_velocity_bounds(q, q_lower, q_upper, v_lower, v_upper,
+                                     time_constant):
+    """Velocity bounds that keep q inside [q_lower, q_upper].
+
+    Joint i may move toward a limit at most at (distance to it) / τ:
+
+        max(v_lower_i, (q_lower_i − q_i)/τ) ≤ q̇_i ≤ min(v_upper_i, (q_upper_i − q_i)/τ)
+
+    Under q̇ within these bounds, q approaches a limit no faster than
+    exp(−t/τ) (and an explicit Euler step h ≤ τ never crosses it), so a limit is
+    never exceeded, whatever the task asks. Combined with
+    ``scale_to_velocity_limits`` (uniform scaling) the whole command slows down
+    as the first joint nears its limit and stops there, keeping its direction.
+    A joint already outside its range may only move back toward it.
+
+    Args:
+        q: (n,) joint positions.
+        q_lower, q_upper: (n,) position limits (±inf for none).
+        v_lower, v_upper: (n,) velocity limits with v_lower ≤ 0 ≤ v_upper.
+        time_constant: τ > 0 [s].
+
+    Returns:
+        (lower, upper): (n,) bounds with lower ≤ 0 ≤ upper.
+
+    Raises:
+        ValueError: if τ is not positive and finite.
+    """
+    if not (np.isfinite(time_constant) and time_constant > 0.0):
+        raise ValueError(f"time_constant must be positive and finite, got {time_constant!r}")
+    q = np.asarray(q, dtype=float)
+    with np.errstate(invalid="ignore"):  # inf − inf for an unbounded joint at inf.
+        to_upper = np.nan_to_num((np.asarray(q_upper, float) - q) / time_constant,
+                                 nan=np.inf)
+        to_lower = np.nan_to_num((np.asarray(q_lower, float) - q) / time_constant,
+                                 nan=-np.inf)
+    upper = np.minimum(np.asarray(v_upper, float), np.maximum(to_upper, 0.0))
+    lower = np.maximum(np.asarray(v_lower, float), np.minimum(to_lower, 0.0))
+    return lower, upper

@@ -1,0 +1,173 @@
+"""The Viper 850 work cell in a diagram: arm, floor, target plate and a SceneGraph
+that renders, driven by a joint-velocity command (layer 4).
+
+Two ways to turn the command q̇ into motion (drake-facts §2c):
+
+* ``"kinematic"`` (pattern C): q = ∫ q̇ by an ``Integrator``; the plant is not in
+  the builder, its geometry follows q through ``MultibodyPositionToGeometryPose``.
+  Exact and cheap: the one for tests of the servo laws.
+* ``"dynamic"`` (pattern A): a discrete ``MultibodyPlant`` with the arm's own
+  joint PD controllers (``PdControllerGains`` on each actuator, torques clipped
+  at the URDF effort limits) tracking the desired state [q_d; q̇_d], with
+  q_d = ∫ q̇ and q̇_d = q̇. Gravity is switched off for the arm, which is
+  perfect gravity compensation (as manipulation's JointStiffnessDriver does).
+  The measured q is the plant's, so the servo loop closes through the dynamics.
+
+Either way the station offers the same two ports: ``velocity_command`` (q̇ in)
+and ``position`` (the arm's q out), plus the plant for cameras and Jacobians.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams, SceneGraph
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.primitives import Demultiplexer, Integrator, Multiplexer, PassThrough
+from pydrake.systems.rendering import MultibodyPositionToGeometryPose
+
+from drake_vs.models import ConfigureParser
+from drake_vs.scenes.arm import AddFloor, AddTarget, AddViper850
+
+ARM_DYNAMICS = ("kinematic", "dynamic")
+
+# The renderer every drake_vs camera names (RenderEngineVtk, headless).
+RENDERER_NAME = "vtk"
+
+
+@dataclasses.dataclass
+class PdGains:
+    """Joint PD gains of the dynamic arm: τ = kp (q_d − q) + kd (q̇_d − q̇) [N·m/rad,
+    N·m·s/rad], one value for every joint or one per joint."""
+
+    kp: list[float] = dataclasses.field(default_factory=lambda: [4000.0] * 6)
+    kd: list[float] = dataclasses.field(default_factory=lambda: [250.0] * 6)
+
+
+@dataclasses.dataclass
+class ArmStation:
+    """What ``AddArmStation`` put in the builder.
+
+    Attributes:
+        plant: the MultibodyPlant (in the builder only when dynamic).
+        scene_graph: the SceneGraph, with the "vtk" renderer.
+        arm: the arm's ModelInstanceIndex.
+        camera_frame: the arm's ``camera_optical`` frame.
+        plate_frame: the target's frame O (``plate``).
+        velocity_command: input port of q̇ (the joint-velocity command).
+        position: output port of the arm's q (measured, from the plant, when
+            dynamic).
+        desired_position: output port of q_d = ∫ q̇ (= position when kinematic).
+    """
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    arm: object
+    camera_frame: object
+    plate_frame: object
+    velocity_command: object
+    position: object
+    desired_position: object
+
+
+def _per_joint(name, values, n):
+    values = np.asarray(values, dtype=float).reshape(-1)
+    if values.size == 1:
+        values = np.full(n, values[0])
+    if values.shape != (n,) or not np.all(np.isfinite(values)) or np.any(values < 0):
+        raise ValueError(f"{name}: expected 1 or {n} finite values ≥ 0, got {values}")
+    return values
+
+
+def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
+                  time_step=1e-3, pd_gains=None):
+    """Adds the Viper 850, the floor and the target plate at X_WO, and their motion
+    from a q̇ command, to ``builder``.
+
+    Args:
+        builder: a DiagramBuilder.
+        X_WO: RigidTransform of the plate's frame O in the world (the arm's base
+            is the world origin).
+        q_initial: (6,) the arm's q at t = 0 [rad].
+        dynamics: "kinematic" or "dynamic" (module docstring).
+        time_step: the discrete plant's step [s] (dynamic only).
+        pd_gains: PdGains (dynamic only; default PdGains()).
+
+    Returns:
+        ArmStation.
+
+    Raises:
+        ValueError: an unknown ``dynamics``, a q_initial not of 6 finite values,
+            a non-positive time_step, bad gains.
+    """
+    if dynamics not in ARM_DYNAMICS:
+        raise ValueError(f"dynamics: unknown {dynamics!r}; expected one of {ARM_DYNAMICS}")
+    q_initial = np.asarray(q_initial, dtype=float).reshape(-1)
+    if q_initial.shape != (6,) or not np.all(np.isfinite(q_initial)):
+        raise ValueError(f"q_initial: expected 6 finite angles, got {q_initial}")
+    dynamic = dynamics == "dynamic"
+    if dynamic and not (np.isfinite(time_step) and time_step > 0):
+        raise ValueError(f"time_step: must be positive, got {time_step!r}")
+
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(RenderEngineVtkParams()))
+    plant = MultibodyPlant(time_step if dynamic else 0.0)
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    parser = ConfigureParser(Parser(plant))
+    arm = AddViper850(plant, parser)
+    AddFloor(plant, parser)
+    AddTarget(plant, parser, X_WO=X_WO)
+    if dynamic:
+        gains = pd_gains or PdGains()
+        kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
+                  for name in ("kp", "kd"))
+        # Not GetJointActuatorIndices(arm): before Finalize it returns [] (drake-facts §2c).
+        for i, index in enumerate(plant.GetJointActuatorIndices()):
+            plant.get_mutable_joint_actuator(index).set_controller_gains(
+                PdControllerGains(p=kp[i], d=kd[i]))
+        plant.set_gravity_enabled(arm, False)
+        # Outputs computed from the state rather than sampled at each step: with
+        # sampled ports every plant step is an unrestricted update, and one that
+        # falls on a camera tick runs before the controller's update there, so
+        # the frame would be rendered and detected twice at such ticks.
+        plant.SetUseSampledOutputPorts(False)
+    plant.Finalize()
+    plant.SetDefaultPositions(arm, q_initial)
+
+    integrator = builder.AddNamedSystem("velocity_integrator", Integrator(q_initial))
+    if dynamic:
+        builder.AddNamedSystem("plant", plant)
+        builder.Connect(plant.get_geometry_pose_output_port(),
+                        scene_graph.get_source_pose_port(plant.get_source_id()))
+        builder.Connect(scene_graph.get_query_output_port(),
+                        plant.get_geometry_query_input_port())
+        desired_state = builder.AddNamedSystem("desired_state", Multiplexer([6, 6]))
+        builder.Connect(integrator.get_output_port(), desired_state.get_input_port(0))
+        builder.Connect(desired_state.get_output_port(),
+                        plant.get_desired_state_input_port(arm))
+        state = builder.AddNamedSystem("measured_state", Demultiplexer([6, 6]))
+        builder.Connect(plant.get_state_output_port(arm), state.get_input_port())
+        velocity_inputs = [integrator.get_input_port(), desired_state.get_input_port(1)]
+        position = state.get_output_port(0)
+    else:
+        # The plant is not in the diagram: the systems built with it (this one, the
+        # mapper, the pose readers) keep it alive there.
+        to_pose = builder.AddNamedSystem(
+            "to_geometry_pose", MultibodyPositionToGeometryPose(plant))
+        builder.Connect(to_pose.get_output_port(),
+                        scene_graph.get_source_pose_port(plant.get_source_id()))
+        builder.Connect(integrator.get_output_port(), to_pose.get_input_port())
+        velocity_inputs = [integrator.get_input_port()]
+        position = integrator.get_output_port()
+    # One input port for q̇ whatever the mode: a pass-through fans it out.
+    command = builder.AddNamedSystem("velocity_command", PassThrough(6))
+    for port in velocity_inputs:
+        builder.Connect(command.get_output_port(), port)
+    return ArmStation(
+        plant=plant, scene_graph=scene_graph, arm=arm,
+        camera_frame=plant.GetFrameByName("camera_optical", arm),
+        plate_frame=plant.GetFrameByName("plate"),
+        velocity_command=command.get_input_port(), position=position,
+        desired_position=integrator.get_output_port())
+
