@@ -87,22 +87,37 @@ def test_loop_converges_to_the_desired_camera_pose(interaction, depth):
         [trace[f"q{i}"][0] for i in range(1, 7)], scenario.q_initial, atol=1e-12)
 
 
-def test_dynamic_arm_converges_like_the_kinematic_one():
+@pytest.mark.parametrize("interaction", ["current", "desired", "mean"])
+def test_dynamic_arm_converges_like_the_kinematic_one(interaction):
     scenario = arm_ibvs.load_scenario(filename=SCENARIO)
-    scenario.dynamics = "dynamic"
+    scenario.dynamics, scenario.interaction = "dynamic", interaction
     trace, summary = arm_ibvs.simulate(scenario)
     _assert_reaches_the_goal(scenario, trace, summary)
     assert summary["status"] == "converged"
 
 
-def test_miscalibrated_intrinsics_with_taught_features_still_reach_the_pose():
+@pytest.mark.parametrize("interaction, error", [
+    ("current", 0.05), ("desired", -0.05), ("mean", 0.05)])
+def test_miscalibrated_intrinsics_with_taught_features_still_reach_the_pose(
+        interaction, error):
     # 34.7: s* taught through the same wrong intrinsics — the error vanishes where
     # the image matches, wherever the calibration is off.
     scenario = arm_ibvs.load_scenario(filename=SCENARIO)
-    scenario.dynamics = "kinematic"
-    scenario.intrinsics_error = 0.05
+    scenario.dynamics, scenario.interaction = "kinematic", interaction
+    scenario.intrinsics_error = error
     trace, summary = arm_ibvs.simulate(scenario)
     _assert_reaches_the_goal(scenario, trace, summary)
+
+
+def test_miscalibrated_intrinsics_with_model_features_end_off_the_pose():
+    # The contrast that makes the test above mean something: s* projected through
+    # the model, 5 % wrong intrinsics — the image converges, the pose does not.
+    scenario = arm_ibvs.load_scenario(filename=SCENARIO)
+    scenario.dynamics = "kinematic"
+    scenario.intrinsics_error, scenario.desired_features = 0.05, "model"
+    trace, summary = arm_ibvs.simulate(scenario)
+    assert summary["final_error"] < 1e-3
+    assert summary["final_pose_error_mm"] > 5.0, summary
 
 
 def test_validate_rejects_bad_fields():
