@@ -361,3 +361,21 @@ def test_pseudo_inverse_never_hands_lapack_a_non_finite_matrix():
     result = subprocess.run([sys.executable, "-c", code], timeout=60,
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_servo_step_feedforward_of_the_error_time_derivative():
+    # 34.31: v = −λ L̂⁺ e − L̂⁺ ∂ê/∂t; for a planned s*(t), ∂e/∂t = −ṡ*.
+    L_pinv, s, s_star = _servo_setup()
+    de_dt = np.linspace(-0.3, 0.4, 8)
+    cmd = servo_step(s, s_star, L_pinv, 0.5, error_time_derivative=de_dt)
+    npt.assert_allclose(cmd.camera_twist,
+                        -0.5 * L_pinv @ (s - s_star) - L_pinv @ de_dt, atol=1e-14)
+    assert cmd.status == ServoStatus.OK
+    # e = 0 but the target moves: the command is the feed-forward alone.
+    cmd = servo_step(s, s, L_pinv, 0.5, error_time_derivative=de_dt)
+    npt.assert_allclose(cmd.camera_twist, -L_pinv @ de_dt, atol=1e-14)
+    # A non-finite feed-forward never reaches the twist.
+    de_dt[2] = np.nan
+    cmd = servo_step(s, s_star, L_pinv, 0.5, error_time_derivative=de_dt)
+    npt.assert_array_equal(cmd.camera_twist, np.zeros(6))
+    assert cmd.status == ServoStatus.SINGULAR

@@ -603,6 +603,36 @@ def test_pose_features_unknown_feature():
         PoseFeatures(feature="ctc", X_CdO=X_CDO_CASES[0])
 
 
+def test_features_from_pose_wraps_any_feature_function():
+    from drake_vs.features.feature_set import FeatureSet
+    from drake_vs.features.points import point_interaction_matrix, project_points
+    from drake_vs.systems import FeaturesFromPose
+
+    p_OP = np.array([[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0]])
+    s_star = np.array([0.1, 0.0, 0.0, 0.1, -0.1, 0.0])
+
+    def points(X_CO):
+        s, Z = project_points(X_CO, p_OP)
+        return FeatureSet(s=s, s_star=s_star, L=point_interaction_matrix(s, Z))
+
+    system = FeaturesFromPose(feature_function=points, num_features=6)
+    X_CO = X_CO_CASES[1]
+    context = _pose_context(system, X_CO)
+    s, Z = project_points(X_CO.GetAsMatrix4(), p_OP)
+    L = point_interaction_matrix(s, Z)
+    npt.assert_allclose(system.GetOutputPort("features").Eval(context), s, atol=1e-15)
+    npt.assert_array_equal(system.GetOutputPort("desired_features").Eval(context), s_star)
+    npt.assert_allclose(system.GetOutputPort("interaction_matrix").Eval(context),
+                        L.ravel(), atol=1e-15)
+    npt.assert_allclose(
+        system.GetOutputPort("interaction_matrix_pinv").Eval(context).reshape(6, 6),
+        np.linalg.inv(L), rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="num_features"):
+        FeaturesFromPose(feature_function=points, num_features=0)
+    with pytest.raises(TypeError, match="callable"):
+        FeaturesFromPose(feature_function=None, num_features=6)
+
+
 # ------------------------------------------------------------ VisualServoController
 
 K = 4
@@ -664,6 +694,30 @@ def test_controller_law():
     npt.assert_allclose(twist, v_expected, rtol=1e-14, atol=1e-15)
     assert np.abs(v_expected).max() > 0.1
     assert status == ServoStatus.OK
+
+
+def test_controller_feedforward_port():
+    controller = _controller()
+    assert controller.GetInputPort("error_time_derivative").size() == K
+    context = _controller_context(controller)
+    de_dt = np.array([0.05, -0.1, 0.2, 0.0])
+    controller.GetInputPort("error_time_derivative").FixValue(context, de_dt)
+    _update_once(controller, context)
+    twist, _, status = _outputs(controller, context)
+    v_expected, _ = _expected_twist()
+    npt.assert_allclose(twist, v_expected - L_PINV @ de_dt, rtol=1e-14, atol=1e-15)
+    assert status == ServoStatus.OK
+
+
+def test_controller_reports_no_convergence_before_its_start_time():
+    # A planned s*(t) starts at s(0): e = 0 there is not convergence.
+    for start, expected in ((0.0, ServoStatus.CONVERGED), (1.0, ServoStatus.OK)):
+        controller = _controller(convergence_threshold=1e-6, convergence_start_time=start)
+        context = _controller_context(controller, s_star=S)
+        _update_once(controller, context)
+        assert _outputs(controller, context)[2] == expected
+    with pytest.raises(ValueError, match="convergence_start_time"):
+        _controller(convergence_start_time=-1.0)
 
 
 def test_controller_row_major_pinv():

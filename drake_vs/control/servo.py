@@ -18,8 +18,10 @@ class ServoCommand(typing.NamedTuple):
 
 
 def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
-               convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND):
-    """v_c = −λ L̂⁺ (s − s*) for one sample, never returning a non-finite twist.
+               convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND,
+               error_time_derivative=None):
+    """v_c = −λ L̂⁺ (s − s*) − L̂⁺ ∂ê/∂t for one sample, never returning a
+    non-finite twist.
 
     Args:
         s, s_star: (k,) current and desired features.
@@ -30,6 +32,10 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
         condition_number: optional cond(L̂); above ``max_condition_number`` (or not
             finite) L̂ has lost rank and the status is SINGULAR.
         convergence_threshold: status CONVERGED when ‖e‖ is below it.
+        error_time_derivative: optional ∂ê/∂t, the error's variation that the
+            camera does not cause (34.31): −ṡ* for a planned s*(t) (34.5.3), the
+            target's motion when tracking (34.8). If it is not finite the twist is
+            not either: zero, status SINGULAR.
 
     Returns:
         ServoCommand. The twist is zero when features are lost or when it would not
@@ -45,6 +51,8 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
         return ServoCommand(
             np.zeros(6), np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
     v = servo_velocity(L_pinv, e, gain)
+    if error_time_derivative is not None:
+        v = v - np.asarray(L_pinv) @ np.asarray(error_time_derivative, dtype=float)
     if not math.isfinite(float(v @ v)):
         return ServoCommand(np.zeros(6), e, ServoStatus.SINGULAR)
     if math.sqrt(squared_norm) < convergence_threshold:

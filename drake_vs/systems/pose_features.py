@@ -1,4 +1,5 @@
-"""PBVS pose features from the target pose X_CO (34.3)."""
+"""Features computed from the target pose X_CO: PBVS (34.3) and any other layer-2
+feature function of the pose (2.5-D, polar, spherical, … on the free camera)."""
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
@@ -8,29 +9,75 @@ from drake_vs.control.law import DEFAULT_RCOND, pseudo_inverse
 from drake_vs.features.pose import POSE_FEATURES, pose_feature
 from drake_vs.systems._ports import export_split, rigid_transform_value, to_matrix
 
-_PARTS = (("features", 6), ("desired_features", 6), ("interaction_matrix", 36),
-          ("interaction_matrix_pinv", 36), ("condition_number", 1))
+
+def _parts(k):
+    return (("features", k), ("desired_features", k), ("interaction_matrix", 6 * k),
+            ("interaction_matrix_pinv", 6 * k), ("condition_number", 1))
 
 
-class _PoseFeatureValues(LeafSystem):
-    """Computes the packed parts of _PARTS; PoseFeatures names them."""
+class _FeatureValues(LeafSystem):
+    """Computes the packed parts of _parts(k); FeaturesFromPose names them."""
 
-    def __init__(self, feature, X_CdO, rcond):
+    def __init__(self, function, k, rcond):
         super().__init__()
-        self._feature = feature
-        self._X_CdO = to_matrix(X_CdO)
-        self._rcond = rcond
+        self._function, self._k, self._rcond = function, k, rcond
         self._X_CO_port = self.DeclareAbstractInputPort("X_CO", rigid_transform_value())
-        self.DeclareVectorOutputPort("values", sum(n for _, n in _PARTS), self._Calc)
+        self.DeclareVectorOutputPort("values", sum(n for _, n in _parts(k)), self._Calc)
 
     def _Calc(self, context, output):
-        f = pose_feature(self._feature, to_matrix(self._X_CO_port.Eval(context)), self._X_CdO)
-        L_pinv, rank, sv = pseudo_inverse(f.L, self._rcond)
+        f = self._function(to_matrix(self._X_CO_port.Eval(context)))
+        L = np.asarray(f.L, dtype=float).reshape(self._k, 6)
+        L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
         output.SetFromVector(np.concatenate([
-            f.s, f.s_star, f.L.ravel(), L_pinv.ravel(), [condition_number(sv, rank)]]))
+            np.asarray(f.s, dtype=float).reshape(self._k),
+            np.asarray(f.s_star, dtype=float).reshape(self._k), L.ravel(),
+            L_pinv.ravel(), [condition_number(sv, rank)]]))
 
 
-class PoseFeatures(Diagram):
+class FeaturesFromPose(Diagram):
+    """A feature vector computed from the target pose, with its interaction matrix
+    and the matrix's pseudo-inverse.
+
+    .. pydrake_system::
+
+        name: FeaturesFromPose
+        input_ports:
+        - X_CO
+        output_ports:
+        - features
+        - desired_features
+        - interaction_matrix
+        - interaction_matrix_pinv
+        - condition_number
+
+    ``feature_function(X_CO)`` (a 4×4 pose of the target in the camera frame,
+    measured or estimated) returns a ``FeatureSet`` (s, s*, L_s) of
+    ``num_features`` features; the matrices are k×6 and 6×k, row-major. A
+    non-finite s (a point behind the camera, say) reaches the controller, which
+    then reports FEATURES_LOST; the pseudo-inverse never sees a NaN.
+
+    Args:
+        feature_function: X_CO (4, 4) → FeatureSet, a layer-2 function.
+        num_features: k.
+        rcond: relative pseudo-inverse threshold.
+    """
+
+    def __init__(self, *, feature_function, num_features, rcond=DEFAULT_RCOND):
+        super().__init__()
+        if not callable(feature_function):
+            raise TypeError("feature_function must be callable: X_CO (4, 4) → FeatureSet")
+        if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
+            raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
+        k = int(num_features)
+        builder = DiagramBuilder()
+        values = builder.AddNamedSystem(
+            "values", _FeatureValues(feature_function, k, float(rcond)))
+        builder.ExportInput(values.GetInputPort("X_CO"), "X_CO")
+        export_split(builder, values.GetOutputPort("values"), _parts(k))
+        builder.BuildInto(self)
+
+
+class PoseFeatures(FeaturesFromPose):
     """The pose features of PBVS, with their interaction matrix and its inverse.
 
     .. pydrake_system::
@@ -57,13 +104,10 @@ class PoseFeatures(Diagram):
     """
 
     def __init__(self, *, feature, X_CdO, rcond=DEFAULT_RCOND):
-        super().__init__()
         if feature not in POSE_FEATURES:
             raise ValueError(
                 f"unknown pose feature {feature!r}; expected one of {POSE_FEATURES}")
-        builder = DiagramBuilder()
-        values = builder.AddNamedSystem(
-            "values", _PoseFeatureValues(feature, X_CdO, float(rcond)))
-        builder.ExportInput(values.GetInputPort("X_CO"), "X_CO")
-        export_split(builder, values.GetOutputPort("values"), _PARTS)
-        builder.BuildInto(self)
+        X_CdO = to_matrix(X_CdO)
+        super().__init__(
+            feature_function=lambda X_CO: pose_feature(feature, X_CO, X_CdO),
+            num_features=6, rcond=rcond)

@@ -1,4 +1,7 @@
-"""The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), sampled periodically."""
+"""The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), with the optional
+feed-forward −L̂⁺ ∂ê/∂t (34.31), sampled periodically."""
+
+import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -21,13 +24,17 @@ class VisualServoController(LeafSystem):
         - interaction_matrix_pinv
         - visibility (optional)
         - condition_number (optional)
+        - error_time_derivative (optional)
         output_ports:
         - camera_twist
         - error
         - status
 
     At t = k · period it reads s, s*, L̂⁺ (6×k, row-major) and computes
-    e = s − s* and v_c = −λ L̂⁺ e, held until the next sample. Its outputs are its
+    e = s − s* and v_c = −λ L̂⁺ e, held until the next sample; when
+    ``error_time_derivative`` (∂ê/∂t, k) is connected it adds −L̂⁺ ∂ê/∂t: −ṡ*
+    for a planned trajectory s*(t) (34.5.3), the target's motion when tracking
+    (34.8). Its outputs are its
     state, so a loop through the controller has no algebraic loop, and upstream
     systems (a renderer) are evaluated once per period. ``camera_twist`` is
     (v, ω) in the camera frame; ``status`` holds a ServoStatus code: the twist is
@@ -43,11 +50,14 @@ class VisualServoController(LeafSystem):
         period: sampling period in seconds (> 0).
         num_visibility_flags: size of the ``visibility`` port (0 for none).
         convergence_threshold: ‖e‖ below which the status is CONVERGED.
+        convergence_start_time: no CONVERGED before this time [s] (a planned
+            s*(t) starts at s(0), so e = 0 there without being done).
         max_condition_number: cond(L̂) above which L̂ counts as singular.
     """
 
     def __init__(self, *, num_features, gain, period, num_visibility_flags=0,
-                 convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND):
+                 convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND,
+                 convergence_start_time=0.0):
         super().__init__()
         if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
             raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
@@ -58,6 +68,10 @@ class VisualServoController(LeafSystem):
         k = int(num_features)
         self._k = k
         self._convergence_threshold = float(convergence_threshold)
+        if not (math.isfinite(convergence_start_time) and convergence_start_time >= 0):
+            raise ValueError(f"convergence_start_time must be ≥ 0, got "
+                             f"{convergence_start_time!r}")
+        self._convergence_start_time = float(convergence_start_time)
         self._max_condition_number = float(max_condition_number)
         self._gain_index = self.DeclareNumericParameter(BasicVector([float(gain)]))
         self._s_port = self.DeclareVectorInputPort("features", k)
@@ -67,6 +81,7 @@ class VisualServoController(LeafSystem):
             self.DeclareVectorInputPort("visibility", num_visibility_flags)
             if num_visibility_flags > 0 else None)
         self._cond_port = self.DeclareVectorInputPort("condition_number", 1)
+        self._de_dt_port = self.DeclareVectorInputPort("error_time_derivative", k)
         self._twist_index = self.DeclareDiscreteState(6)
         self._error_index = self.DeclareDiscreteState(k)
         self._status_index = self.DeclareDiscreteState(
@@ -92,8 +107,12 @@ class VisualServoController(LeafSystem):
             self._L_pinv_port.Eval(context).reshape(6, self._k),
             context.get_numeric_parameter(self._gain_index).GetAtIndex(0),
             visible=visible, condition_number=cond,
-            convergence_threshold=self._convergence_threshold,
-            max_condition_number=self._max_condition_number)
+            convergence_threshold=(self._convergence_threshold
+                                   if context.get_time() >= self._convergence_start_time
+                                   else 0.0),
+            max_condition_number=self._max_condition_number,
+            error_time_derivative=(self._de_dt_port.Eval(context)
+                                   if self._de_dt_port.HasValue(context) else None))
         discrete_state.get_mutable_vector(self._twist_index).SetFromVector(
             command.camera_twist)
         discrete_state.get_mutable_vector(self._error_index).SetFromVector(command.error)
