@@ -13,7 +13,6 @@ import numpy as np
 from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.diagrams._scenario import (
@@ -23,17 +22,11 @@ from drake_vs.diagrams._scenario import (
     load_scenario_file,
 )
 from drake_vs.features.points import project_points
+from drake_vs.diagrams._free_camera_schemes import SCHEMES
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.reporting.trace import write_summary
-from drake_vs.systems import (
-    FreeFlyingCamera,
-    InteractionMatrixEstimator,
-    PointProjector,
-    PoseFeatures,
-    VisualServoController,
-)
+from drake_vs.systems import FreeFlyingCamera, PointProjector, VisualServoController
 
-SCHEMES = ("ibvs_points", "pbvs_cto", "pbvs_cstar_tc")
 
 _SQUARE = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]]
 
@@ -100,7 +93,8 @@ def validate(scenario):
     """Checks every field; raises ValueError naming the first bad one."""
     check_servo_fields(scenario, "free_camera")
     if scenario.scheme not in SCHEMES:
-        raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of {SCHEMES}")
+        raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of "
+                         f"{tuple(SCHEMES)}")
     for name in ("max_linear_speed", "max_angular_speed"):
         value = getattr(scenario, name)
         if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
@@ -147,31 +141,25 @@ def build(scenario):
         p_OP=r.p_OP, X_WO=X_WO, camera=r.camera))
     builder.Connect(camera.GetOutputPort("X_WC"), projector.GetInputPort("X_WC"))
 
-    if scenario.scheme == "ibvs_points":
-        s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
-        features = projector.GetOutputPort("features")
-        desired = builder.AddNamedSystem(
-            "desired_features", ConstantVectorSource(s_star)).get_output_port()
-        estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
-            mode=scenario.interaction, desired_features=s_star, desired_depths=Z_star))
-        builder.Connect(features, estimator.GetInputPort("features"))
-        builder.Connect(projector.GetOutputPort("depths"), estimator.GetInputPort("depths"))
-    else:
-        estimator = builder.AddNamedSystem("pose_features", PoseFeatures(
-            feature=scenario.scheme[len("pbvs_"):], X_CdO=r.X_CdO))
-        builder.Connect(projector.GetOutputPort("X_CO"), estimator.GetInputPort("X_CO"))
-        features = estimator.GetOutputPort("features")
-        desired = estimator.GetOutputPort("desired_features")
-
-    controller = builder.AddNamedSystem("controller", VisualServoController(
-        num_features=features.size(), gain=scenario.gain, period=scenario.period,
-        num_visibility_flags=projector.num_points,
-        convergence_threshold=scenario.stop_error))
-    builder.Connect(features, controller.GetInputPort("features"))
-    builder.Connect(desired, controller.GetInputPort("desired_features"))
-    for name in ("interaction_matrix_pinv", "condition_number"):
-        builder.Connect(estimator.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(projector.GetOutputPort("visibility"), controller.GetInputPort("visibility"))
+    scheme = SCHEMES[scenario.scheme](builder, scenario, r, projector)
+    features, desired = scheme.features, scheme.desired_features
+    controller = scheme.controller
+    if controller is None:
+        controller = builder.AddNamedSystem("controller", VisualServoController(
+            num_features=features.size(), gain=scenario.gain, period=scenario.period,
+            num_visibility_flags=projector.num_points,
+            convergence_threshold=scenario.stop_error,
+            convergence_start_time=scheme.convergence_start_time))
+        builder.Connect(features, controller.GetInputPort("features"))
+        builder.Connect(desired, controller.GetInputPort("desired_features"))
+        builder.Connect(scheme.interaction_matrix_pinv,
+                        controller.GetInputPort("interaction_matrix_pinv"))
+        builder.Connect(scheme.condition_number, controller.GetInputPort("condition_number"))
+        builder.Connect(projector.GetOutputPort("visibility"),
+                        controller.GetInputPort("visibility"))
+        if scheme.error_time_derivative is not None:
+            builder.Connect(scheme.error_time_derivative,
+                            controller.GetInputPort("error_time_derivative"))
     builder.Connect(controller.GetOutputPort("camera_twist"),
                     camera.GetInputPort("camera_twist"))
 
@@ -181,7 +169,9 @@ def build(scenario):
         builder.ExportOutput(port, port.get_name())
     builder.ExportOutput(features, "features")
     builder.ExportOutput(desired, "desired_features")
-    builder.ExportOutput(estimator.GetOutputPort("condition_number"), "condition_number")
+    builder.ExportOutput(scheme.condition_number, "condition_number")
+    for name, port in scheme.extra_outputs.items():
+        builder.ExportOutput(port, name)
     builder.ExportOutput(camera.GetOutputPort("X_WC"), "X_WC")
     builder.ExportOutput(projector.GetOutputPort("X_CO"), "X_CO")
     builder.ExportOutput(projector.GetOutputPort("features"), "image_points")
