@@ -1,6 +1,7 @@
 """Drake systems (layer 3): thin LeafSystem shells over the layer-2 methods."""
 
 from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
+from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
 from drake_vs.systems.feature_detector import FeatureDetector
 from drake_vs.systems.frame_pose import FramePoseFromPositions
 from drake_vs.systems.free_flying_camera import FreeFlyingCamera

@@ -1,0 +1,85 @@
+"""PoseEstimator (PnP) and HomographyEstimator as systems, against the poses that
+generated their input images."""
+
+import math
+
+import numpy as np
+import numpy.testing as npt
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_vs.features.points import project_points
+from drake_vs.scenes.arm import TARGET_POINTS_O
+from drake_vs.spatial import theta_u_from_rotation
+from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
+
+X_CO = RigidTransform(RollPitchYaw(math.pi + 0.2, -0.15, 0.9), [0.04, -0.03, 0.7])
+X_CdO = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.0), [0.0, 0.0, 0.55])
+
+
+def _fix(system, s, visibility=None):
+    context = system.CreateDefaultContext()
+    system.GetInputPort("features").FixValue(context, s)
+    if visibility is not None:
+        system.GetInputPort("visibility").FixValue(context, visibility)
+    return context
+
+
+def test_pose_estimator_recovers_the_pose():
+    system = PoseEstimator(p_OP=TARGET_POINTS_O)
+    s, _ = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    context = _fix(system, s, visibility=np.ones(4))
+    npt.assert_allclose(system.GetOutputPort("X_CO").Eval(context).GetAsMatrix4(),
+                        X_CO.GetAsMatrix4(), atol=1e-7)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 1.0
+    assert system.GetOutputPort("status").Eval(context)[0] == 0.0
+    assert system.GetOutputPort("reprojection_rms").Eval(context)[0] < 1e-9
+
+
+def test_pose_estimator_reports_lost_and_degenerate_input():
+    system = PoseEstimator(p_OP=TARGET_POINTS_O)
+    s, _ = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    context = _fix(system, s, visibility=np.array([1.0, 1.0, 0.0, 1.0]))
+    assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
+    npt.assert_array_equal(system.GetOutputPort("X_CO").Eval(context).GetAsMatrix4(),
+                           np.eye(4))
+    collinear = np.array([0.0, 0.0, 0.1, 0.0, 0.2, 0.0, 0.3, 0.0])
+    context = _fix(system, collinear)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
+    context = _fix(system, np.full(8, np.nan))
+    assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
+    with pytest.raises(ValueError):
+        PoseEstimator(p_OP=np.zeros((4, 2)))
+
+
+def test_homography_estimator_gives_the_partial_pose_of_2_5d_servoing():
+    s_star, Z_star = project_points(X_CdO.GetAsMatrix4(), TARGET_POINTS_O)
+    s, Z = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    system = HomographyEstimator(desired_features=s_star, n_star_hint=[0, 0, 1])
+    context = _fix(system, s)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 1.0
+    X_CdC = X_CdO.multiply(X_CO.inverse())
+    npt.assert_allclose(system.GetOutputPort("theta_u").Eval(context),
+                        theta_u_from_rotation(X_CdC.rotation().matrix()), atol=1e-9)
+    # The plane z_O = 0 seen at the desired pose: normal −Z_O in C*, distance d*.
+    n_star = -X_CdO.rotation().matrix()[:, 2]
+    d_star = float(n_star @ X_CdO.translation())
+    npt.assert_allclose(system.GetOutputPort("normal").Eval(context), n_star, atol=1e-9)
+    npt.assert_allclose(system.GetOutputPort("translation_over_d").Eval(context),
+                        X_CdC.translation() / d_star, atol=1e-9)
+    # The reference point: the plane point at the centroid of s* (here the plate's
+    # centre, as the desired view is fronto-parallel and centred).
+    centre_C = X_CO.multiply(np.zeros(3))
+    npt.assert_allclose(system.GetOutputPort("depth_ratio").Eval(context)[0],
+                        centre_C[2] / X_CdO.translation()[2], atol=1e-9)
+    npt.assert_allclose(system.GetOutputPort("reference_point").Eval(context),
+                        centre_C[:2] / centre_C[2], atol=1e-9)
+
+
+def test_homography_estimator_reports_degenerate_points():
+    s_star, _ = project_points(X_CdO.GetAsMatrix4(), TARGET_POINTS_O)
+    system = HomographyEstimator(desired_features=s_star)
+    context = _fix(system, np.array([0.0, 0.0, 0.1, 0.0, 0.2, 0.0, 0.3, 0.1]))
+    assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
+    npt.assert_array_equal(system.GetOutputPort("theta_u").Eval(context), np.zeros(3))
+    assert system.GetOutputPort("depth_ratio").Eval(context)[0] == 1.0
