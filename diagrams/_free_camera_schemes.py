@@ -6,40 +6,15 @@ registered in ``SCHEMES``; ``free_camera.build`` wires the rest (camera, project
 controller, exports) the same way for all of them.
 """
 
-import dataclasses
-
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_vs.diagrams._schemes import SchemePorts
 from drake_vs.features.points import project_points
 from drake_vs.systems import (
     FeaturesFromPose,
     InteractionMatrixEstimator,
     PoseFeatures,
 )
-
-
-@dataclasses.dataclass
-class SchemePorts:
-    """Output ports a scheme adds to the builder.
-
-    ``features``, ``desired_features``, ``interaction_matrix_pinv`` and
-    ``condition_number`` feed the standard VisualServoController; a scheme with a
-    law of its own (``controller`` set: a system with ``camera_twist``, ``error``
-    and ``status`` outputs, already connected) leaves ``interaction_matrix_pinv``
-    None. ``error_time_derivative`` is the optional feed-forward ∂ê/∂t, and
-    ``extra_outputs`` maps further names to ports the diagram exports (e.g. the
-    active law of the switching scheme). ``convergence_start_time``: no CONVERGED
-    before it (planned trajectories).
-    """
-
-    features: object
-    desired_features: object
-    condition_number: object
-    interaction_matrix_pinv: object = None
-    error_time_derivative: object = None
-    controller: object = None
-    extra_outputs: dict = dataclasses.field(default_factory=dict)
-    convergence_start_time: float = 0.0
 
 
 def add_ibvs_points(builder, scenario, r, projector):

@@ -21,9 +21,10 @@ from pydrake.common.schema import Transform
 from pydrake.geometry import Rgba
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
+from pydrake.systems.primitives import ZeroOrderHold
 from pydrake.systems.sensors import CameraConfig
 
+from drake_vs.diagrams._arm_schemes import ARM_SCHEMES
 from drake_vs.diagrams._scenario import (
     check_finite_pose,
     check_points_visible,
@@ -31,6 +32,7 @@ from drake_vs.diagrams._scenario import (
     check_servo_fields,
     load_scenario_file,
 )
+from drake_vs.diagrams._schemes import add_controller
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.features.points import project_points
 from drake_vs.scenes.arm import TARGET_POINTS_O, VIPER850_Q_READY
@@ -43,12 +45,8 @@ from drake_vs.scenes.arm_station import (
 from drake_vs.scenes.camera_ik import solve_camera_ik
 from drake_vs.scenes.rgbd_camera import AddRgbdCamera, CameraModelFromConfig
 from drake_vs.spatial import theta_u_from_rotation
-from drake_vs.systems import (
-    FeatureDetector,
-    InteractionMatrixEstimator,
-    JointSpaceMapper,
-    VisualServoController,
-)
+from drake_vs.estimation import EstimationStatus, estimate_pose_pnp
+from drake_vs.systems import FeatureDetector, JointSpaceMapper
 from drake_vs.systems.frame_pose import FramePoseFromPositions
 
 DEPTH_SOURCES = ("measured", "desired")
@@ -74,6 +72,7 @@ class Scenario:
     """
 
     diagram: str = "arm_ibvs"
+    scheme: str = "ibvs_points"
     interaction: str = "current"
     gain: float = 3.0
     period: float = 1.0 / 30.0
@@ -137,6 +136,7 @@ def validate(scenario):
         raise ValueError(
             f"position_limit_time_constant: must exceed the period "
             f"{scenario.period:.4g} s, got {scenario.position_limit_time_constant!r}")
+    _check_choice("scheme", scenario.scheme, tuple(ARM_SCHEMES))
     _check_choice("dynamics", scenario.dynamics, ARM_DYNAMICS)
     _check_choice("depth", scenario.depth, DEPTH_SOURCES)
     _check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
@@ -229,8 +229,12 @@ def teach(scenario, r=None):
             raise ValueError("X_CO_desired: the camera does not see (and range) all "
                              "disks there")
         s_star, Z_star = at_desired["features"], at_desired["depths"]
+    # PBVS's desired pose when taught: what PnP makes of the taught image.
+    pnp = estimate_pose_pnp(TARGET_POINTS_O, s_star.reshape(-1, 2))
+    X_CdO_estimated = (RigidTransform(pnp.X_CO) if pnp.status == EstimationStatus.OK
+                       else r.X_CdO)
     return dict(q_desired=q_desired, s_star=s_star, Z_star=Z_star,
-                initial_depths=at_initial["depths"])
+                initial_depths=at_initial["depths"], X_CdO_estimated=X_CdO_estimated)
 
 
 def build(scenario, *, taught=None, meshcat=None):
@@ -250,32 +254,15 @@ def build(scenario, *, taught=None, meshcat=None):
     """
     r = validate(scenario)
     taught = taught or teach(scenario, r)
-    s_star, Z_star = taught["s_star"], taught["Z_star"]
     camera = _model_camera(scenario, r.camera_config)
     builder = DiagramBuilder()
     station = AddArmStation(
         builder, X_WO=r.X_WO, q_initial=r.q_initial, dynamics=scenario.dynamics,
         time_step=scenario.time_step, pd_gains=scenario.pd_gains)
     sensor, detector = _add_camera_and_detector(builder, station, r, camera)
-    n = detector.num_points
-    estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
-        mode=scenario.interaction, desired_features=s_star, desired_depths=Z_star))
-    builder.Connect(detector.GetOutputPort("features"), estimator.GetInputPort("features"))
-    if scenario.depth == "measured":
-        depths = detector.GetOutputPort("depths")
-    else:
-        depths = builder.AddNamedSystem(
-            "desired_depths", ConstantVectorSource(Z_star)).get_output_port()
-    builder.Connect(depths, estimator.GetInputPort("depths"))
-    desired = builder.AddNamedSystem("desired_features", ConstantVectorSource(s_star))
-    controller = builder.AddNamedSystem("controller", VisualServoController(
-        num_features=2 * n, gain=scenario.gain, period=scenario.period,
-        num_visibility_flags=n, convergence_threshold=scenario.stop_error))
-    builder.Connect(detector.GetOutputPort("features"), controller.GetInputPort("features"))
-    builder.Connect(desired.get_output_port(), controller.GetInputPort("desired_features"))
-    for name in ("interaction_matrix_pinv", "condition_number"):
-        builder.Connect(estimator.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(detector.GetOutputPort("visibility"), controller.GetInputPort("visibility"))
+    scheme = ARM_SCHEMES[scenario.scheme](builder, scenario, r, taught, detector)
+    controller = add_controller(builder, scenario, scheme,
+                                detector.GetOutputPort("visibility"))
     mapper = builder.AddNamedSystem("mapper", JointSpaceMapper(
         plant=station.plant, camera_frame=station.camera_frame,
         model_instance=station.arm, damping=scenario.damping,
@@ -301,9 +288,11 @@ def build(scenario, *, taught=None, meshcat=None):
 
     for name in ("camera_twist", "status", "error"):
         builder.ExportOutput(controller.GetOutputPort(name), name)
-    builder.ExportOutput(detector.GetOutputPort("features"), "features")
-    builder.ExportOutput(desired.get_output_port(), "desired_features")
-    builder.ExportOutput(estimator.GetOutputPort("condition_number"), "condition_number")
+    builder.ExportOutput(scheme.features, "features")
+    builder.ExportOutput(scheme.desired_features, "desired_features")
+    builder.ExportOutput(scheme.condition_number, "condition_number")
+    for name, port in scheme.extra_outputs.items():
+        builder.ExportOutput(port, name)
     builder.ExportOutput(pose.GetOutputPort("X_CO"), "X_CO")
     for name, exported in (("features", "image_points"), ("depths", "depths"),
                            ("visibility", "visibility")):

@@ -23,9 +23,10 @@ from drake_vs.diagrams._scenario import (
 )
 from drake_vs.features.points import project_points
 from drake_vs.diagrams._free_camera_schemes import SCHEMES
+from drake_vs.diagrams._schemes import add_controller
 from drake_vs.diagrams._servo_run import run_servo_loop
 from drake_vs.reporting.trace import write_summary
-from drake_vs.systems import FreeFlyingCamera, PointProjector, VisualServoController
+from drake_vs.systems import FreeFlyingCamera, PointProjector
 
 
 _SQUARE = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]]
@@ -143,23 +144,8 @@ def build(scenario):
 
     scheme = SCHEMES[scenario.scheme](builder, scenario, r, projector)
     features, desired = scheme.features, scheme.desired_features
-    controller = scheme.controller
-    if controller is None:
-        controller = builder.AddNamedSystem("controller", VisualServoController(
-            num_features=features.size(), gain=scenario.gain, period=scenario.period,
-            num_visibility_flags=projector.num_points,
-            convergence_threshold=scenario.stop_error,
-            convergence_start_time=scheme.convergence_start_time))
-        builder.Connect(features, controller.GetInputPort("features"))
-        builder.Connect(desired, controller.GetInputPort("desired_features"))
-        builder.Connect(scheme.interaction_matrix_pinv,
-                        controller.GetInputPort("interaction_matrix_pinv"))
-        builder.Connect(scheme.condition_number, controller.GetInputPort("condition_number"))
-        builder.Connect(projector.GetOutputPort("visibility"),
-                        controller.GetInputPort("visibility"))
-        if scheme.error_time_derivative is not None:
-            builder.Connect(scheme.error_time_derivative,
-                            controller.GetInputPort("error_time_derivative"))
+    controller = add_controller(builder, scenario, scheme,
+                                projector.GetOutputPort("visibility"))
     builder.Connect(controller.GetOutputPort("camera_twist"),
                     camera.GetInputPort("camera_twist"))
 
