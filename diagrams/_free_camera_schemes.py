@@ -8,8 +8,18 @@ controller, exports) the same way for all of them.
 
 from pydrake.systems.primitives import ConstantVectorSource
 
+import numpy as np
+
 from drake_vs.diagrams._schemes import SchemePorts
+from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.depth_scaled import depth_scaled_pixel_points
+from drake_vs.features.hybrid import hybrid_25d_feature, hybrid_tc_xg_feature
+from drake_vs.features.lines import line_features
+from drake_vs.features.moments import moment_features
 from drake_vs.features.points import project_points
+from drake_vs.features.polar import polar_features
+from drake_vs.features.spherical import spherical_features
+from drake_vs.features.stereo import stereo_point_features
 from drake_vs.systems import (
     FeaturesFromPose,
     InteractionMatrixEstimator,
@@ -67,8 +77,76 @@ def pose_feature_scheme(make_function, num_features, doc):
     return add
 
 
+def with_interaction_mode(function, mode, X_CdO):
+    """L̂ of ``mode`` for a pose-feature function: its L at the current pose
+    (``current``), at the desired pose (``desired``, constant) or their mean."""
+    if mode == "current":
+        return function
+    L_star = function(X_CdO).L
+
+    def estimated(X_CO):
+        f = function(X_CO)
+        return f._replace(L=L_star if mode == "desired" else 0.5 * (f.L + L_star))
+    return estimated
+
+
+def _first(result):
+    """Feature functions that also return flags give (FeatureSet, flags)."""
+    return result if isinstance(result, FeatureSet) else result[0]
+
+
+def _image_scheme(features, size, doc):
+    """An image-feature scheme on the target points, any L̂ mode."""
+    def make(scenario, r):
+        X_CdO = r.X_CdO.GetAsMatrix4()
+
+        def function(X_CO):
+            return _first(features(scenario, r, X_CO, X_CdO))
+        return with_interaction_mode(function, scenario.interaction, X_CdO)
+    return pose_feature_scheme(make, lambda r: size * len(r.p_OP), doc)
+
+
+def _hybrid_scheme(feature, doc):
+    def make(scenario, r):
+        X_CdO, centre = r.X_CdO.GetAsMatrix4(), r.p_OP.mean(axis=0)
+        return lambda X_CO: feature(X_CO, X_CdO, centre)
+    return pose_feature_scheme(make, 6, doc)
+
+
+def _edges(p_OP):
+    """The target polygon's edges as lines: a point and a direction each."""
+    return p_OP, np.roll(p_OP, -1, axis=0) - p_OP
+
+
 SCHEMES = {
     "ibvs_points": add_ibvs_points,
     "pbvs_cto": _pbvs("cto"),
     "pbvs_cstar_tc": _pbvs("cstar_tc"),
+    "hybrid_25d": _hybrid_scheme(
+        hybrid_25d_feature, "2.5-D (34.4.1): (x, y, log Z/Z*, θu) of the target's centre."),
+    "hybrid_tc_xg": _hybrid_scheme(
+        hybrid_tc_xg_feature, "The hybrid of [40]: (ᶜ*t_c, x_g, θu_z), x_g the centre."),
+    "ibvs_polar": _image_scheme(
+        lambda sc, r, X, Xd: polar_features(X, r.p_OP, Xd, invalid="nan"), 2,
+        "Cylindrical (ρ, θ) image points (34.16)."),
+    "ibvs_spherical": _image_scheme(
+        lambda sc, r, X, Xd: spherical_features(X, r.p_OP, Xd, invalid="nan"), 3,
+        "Points on the unit sphere of the unified camera model (34.2.8)."),
+    "ibvs_uvz": _image_scheme(
+        lambda sc, r, X, Xd: depth_scaled_pixel_points(X, r.p_OP, Xd, K=r.camera,
+                                                       invalid="nan"), 3,
+        "(uZ, vZ, Z) of each point [41], in pixels."),
+    "ibvs_stereo": _image_scheme(
+        lambda sc, r, X, Xd: stereo_point_features(X, r.p_OP, r.X_LR, Xd,
+                                                   invalid="nan"), 4,
+        "Stereo IBVS (34.2.5): the points in both cameras of the rig (X_LR)."),
+    "ibvs_lines": _image_scheme(
+        lambda sc, r, X, Xd: line_features(X, *_edges(r.p_OP), Xd, invalid="nan"), 2,
+        "Image lines (ρ, θ) of the target polygon's edges (34.2.7)."),
+    "ibvs_moments": pose_feature_scheme(
+        lambda sc, r: with_interaction_mode(
+            lambda X: _first(moment_features(X, r.p_OP, r.X_CdO.GetAsMatrix4(),
+                                             invalid="nan")),
+            sc.interaction, r.X_CdO.GetAsMatrix4()),
+        4, "Moments (x_g, y_g, a, α) of the target polygon (34.2.7): 4 of 6 dof."),
 }

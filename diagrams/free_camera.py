@@ -53,7 +53,10 @@ class Scenario:
     ‖e‖ < stop_error (``converged``), after max_steps steps (``max_steps``), when a
     feature is lost (``features_lost``) or when a depth exceeds
     divergence_depth_ratio × the largest initial or desired depth, or a value
-    stops being finite (``diverged``).
+    stops being finite (``diverged``). ``scheme`` is one of
+    ``_free_camera_schemes.SCHEMES``; ``interaction`` (the L̂ mode) applies to the
+    image-feature schemes (``ibvs_*``); ``X_LR`` is the right camera of the stereo
+    rig in the (left) camera frame, for ``ibvs_stereo``.
     """
 
     diagram: str = "free_camera"
@@ -69,6 +72,8 @@ class Scenario:
     X_CO_desired: Transform = dataclasses.field(default_factory=Transform)
     X_WC_initial: Transform = dataclasses.field(default_factory=Transform)
     camera: CameraIntrinsics = dataclasses.field(default_factory=CameraIntrinsics)
+    X_LR: Transform = dataclasses.field(
+        default_factory=lambda: Transform(translation=[0.1, 0.0, 0.0]))
     max_linear_speed: float = math.inf
     max_angular_speed: float = math.inf
     divergence_depth_ratio: float = 20.0
@@ -88,6 +93,7 @@ class _Resolved:
     X_CdO: RigidTransform
     X_WC_initial: RigidTransform
     camera: PinholeCamera
+    X_LR: np.ndarray
 
 
 def validate(scenario):
@@ -120,7 +126,8 @@ def validate(scenario):
     X_WC_initial = check_finite_pose("X_WC_initial", scenario.X_WC_initial)
     check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), p_OP, camera)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), p_OP, camera)
-    return _Resolved(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera)
+    X_LR = check_finite_pose("X_LR", scenario.X_LR).GetAsMatrix4()
+    return _Resolved(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera, X_LR)
 
 
 def build(scenario):
