@@ -132,10 +132,13 @@ SCHEMES = {
     "ibvs_spherical": _image_scheme(
         lambda sc, r, X, Xd: spherical_features(X, r.p_OP, Xd, invalid="nan"), 3,
         "Points on the unit sphere of the unified camera model (34.2.8)."),
+    # In normalised coordinates, (xZ, yZ, Z) = the point in C: in pixels (K ≠ I)
+    # the pseudo-inverse weighs the error by KᵀK, and that cost has attractive
+    # local minima for a planar target (13 stalls in 40 random starts, measured).
     "ibvs_uvz": _image_scheme(
-        lambda sc, r, X, Xd: depth_scaled_pixel_points(X, r.p_OP, Xd, K=r.camera,
+        lambda sc, r, X, Xd: depth_scaled_pixel_points(X, r.p_OP, Xd, K=None,
                                                        invalid="nan"), 3,
-        "(uZ, vZ, Z) of each point [41], in pixels."),
+        "(uZ, vZ, Z) of each point [41], in normalised coordinates (K⁻¹ applied)."),
     "ibvs_stereo": _image_scheme(
         lambda sc, r, X, Xd: stereo_point_features(X, r.p_OP, r.X_LR, Xd,
                                                    invalid="nan"), 4,

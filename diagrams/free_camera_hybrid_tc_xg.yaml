@@ -1,0 +1,11 @@
+# The hybrid scheme of [40] (34.4.1) from the tutorial start: s = (ᶜ*t_c, x_g,
+# θu_z); the camera moves on a straight line and x_g too.
+diagram: free_camera
+scheme: hybrid_tc_xg
+gain: 0.5
+period: 0.04
+max_steps: 1000
+stop_error: 1.0e-6
+target_points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]
+X_CO_initial: {translation: [0.15, -0.1, 1.0], rotation: !AngleAxis {angle_deg: 51.96152422706632, axis: [0.19245008972987526, -0.19245008972987526, 0.9622504486493763]}}
+X_CO_desired: {translation: [0, 0, 0.75]}
