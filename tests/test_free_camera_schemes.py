@@ -1,0 +1,117 @@
+"""The schemes of 34.3–34.5 on the free-camera diagram: each runs from its YAML,
+and each shows the property the chapter states for it (straight lines in the image
+or in 3-D, exponential decay, no retreat at 160°, a pure rotation at 90°)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import DIAGRAMS
+from drake_vs.cli import main
+from drake_vs.diagrams.free_camera import load_scenario, simulate
+from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
+
+POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
+SCENARIOS = sorted(p.name for p in DIAGRAMS.glob("free_camera_*.yaml"))
+X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
+# 34.2.3's 180° turn about the optical axis defeats IBVS on points: L̂ = L_e only
+# retreats (until the depth limit), L̂ = L_e* approaches until the points leave
+# the image, the mean becomes singular (huge twists, then the depth limit).
+ENDS = {"free_camera_rot180_current.yaml": "diverged",
+        "free_camera_rot180_desired.yaml": "features_lost",
+        "free_camera_rot180_mean.yaml": "diverged"}
+
+
+def _run(name, **changes):
+    scenario = load_scenario(filename=DIAGRAMS / name)
+    for key, value in changes.items():
+        setattr(scenario, key, value)
+    return simulate(scenario)
+
+
+def _poses(trace):
+    pose = trace[POSE]
+    return homogeneous(rotation_from_theta_u(pose[:, 3:]), pose[:, :3])
+
+
+def _off_line(path):
+    """Largest distance of a path's points from the chord joining its ends,
+    relative to the chord's length."""
+    start, end = path[0], path[-1]
+    chord = end - start
+    length = np.linalg.norm(chord)
+    d = path - start
+    off = d - np.outer(d @ chord / length ** 2, chord)
+    return np.linalg.norm(off, axis=1).max() / length
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_scheme_runs_from_its_yaml_with_the_cli(name, tmp_path):
+    assert main(["run", str(DIAGRAMS / name), "--out", str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == ENDS.get(name, "converged"), summary
+    assert (tmp_path / "plots.png").stat().st_size > 10_000
+    assert (tmp_path / "trace.csv").stat().st_size > 0
+
+
+def test_pbvs_cto_moves_the_object_origin_on_a_straight_image_line():
+    # Fig. 34.9: with s = (ᶜt_o, θu) the image of O goes straight to its goal.
+    trace, summary = _run("free_camera_pbvs_cto.yaml")
+    t = _poses(trace)[:, :3, 3]
+    origin_image = t[:, :2] / t[:, 2:]
+    assert summary["status"] == "converged"
+    assert _off_line(origin_image) < 2e-3  # Measured 4e-4 (the held twist bows it).
+
+
+def test_hybrid_25d_reference_point_goes_straight_and_e_decays_exponentially():
+    trace, summary = _run("free_camera_hybrid_25d.yaml")
+    assert summary["status"] == "converged"
+    centre = _poses(trace)[:, :3, 3]  # The reference point is the target's centre.
+    assert _off_line(centre[:, :2] / centre[:, 2:]) < 2e-3
+    # ė = −λe: every component of e shrinks by the same factor each period,
+    # about exp(−λ T) (to first order in T).
+    e = trace[[f"s{i}" for i in range(6)]].copy()
+    e[:, :2] -= centre[-1, :2] / centre[-1, 2]  # s* of (x, y); log ρ and θu: s* = 0.
+    ratio = np.linalg.norm(e[1:200], axis=1) / np.linalg.norm(e[:199], axis=1)
+    np.testing.assert_allclose(ratio, np.exp(-0.5 * 0.04), rtol=2e-3)
+
+
+def test_hybrid_tc_xg_moves_the_camera_and_x_g_on_straight_lines():
+    # Fig. 34.13: ᶜ*t_c is controlled like in PBVS (a straight 3-D path), x_g like an
+    # image point (a straight image path).
+    trace, summary = _run("free_camera_hybrid_tc_xg.yaml")
+    assert summary["status"] == "converged"
+    X_CO = _poses(trace)
+    camera_in_desired = (X_CdO @ inverse_pose(X_CO))[:, :3, 3]
+    assert _off_line(camera_in_desired) < 5e-3
+    centre = X_CO[:, :3, 3]
+    assert _off_line(centre[:, :2] / centre[:, 2:]) < 5e-3
+
+
+@pytest.mark.parametrize("name, retreats", [
+    ("free_camera_rot160_ibvs_points.yaml", True),
+    ("free_camera_rot160_ibvs_polar.yaml", False),
+    ("free_camera_rot160_hybrid_25d.yaml", False),
+])
+def test_rotation_of_160_deg_about_the_optical_axis(name, retreats):
+    # Fig. 34.14: IBVS on points retreats far along the optical axis; the others
+    # turn in place.
+    trace, summary = _run(name)
+    assert summary["status"] == "converged"
+    depth_ratio = summary["max_depth"] / 0.75
+    if retreats:
+        assert depth_ratio > 3.0  # Measured 6.0.
+    else:
+        assert depth_ratio < 1.01
+
+
+@pytest.mark.parametrize("mode", ["current", "desired", "mean"])
+def test_polar_features_make_a_90_deg_turn_a_pure_rotation(mode):
+    # 34.2.6: in (ρ, θ) a rotation about the optical axis changes θ alone, so every
+    # L̂ choice commands ω_z only — unlike Cartesian points (34.2.3).
+    trace, summary = _run("free_camera_rot90_" + mode + ".yaml", scheme="ibvs_polar")
+    assert summary["status"] == "converged"
+    v = trace[["vx", "vy", "vz", "wx", "wy"]]
+    assert np.abs(v).max() < 1e-12
+    assert np.abs(trace["wz"]).max() > 0.1
