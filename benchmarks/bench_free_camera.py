@@ -10,7 +10,8 @@ free_camera_ibvs_traced_step_us   the same through ``simulate``, which also read
                               every row of the trace out of the diagram;
 free_camera_ibvs_math_us      the layer-2 math of one step alone (projection, L̂,
                               pseudo-inverse, law, exponential), no Drake;
-and the same step figure for the PBVS schemes.
+and the same step figure (``free_camera_{scheme}_step_us``) for every other scheme,
+from its ``diagrams/free_camera_{scheme}.yaml``.
 """
 
 import pathlib
@@ -22,6 +23,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_vs.control.law import pseudo_inverse
 from drake_vs.control.servo import servo_step
+from drake_vs.diagrams._free_camera_schemes import SCHEMES
 from drake_vs.diagrams.free_camera import build, load_scenario, simulate
 from drake_vs.features.points import project_points
 from drake_vs.interaction.analytic import PointInteractionEstimator
@@ -98,8 +100,12 @@ def main():
     print(f"free_camera_ibvs_whole_run_step_us: {whole_run_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_traced_step_us: {traced_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_math_us: {math_step_us(tutorial):.1f}")
-    for scheme in ("pbvs_cto", "pbvs_cstar_tc"):
-        scenario = load_scenario(filename=DIAGRAMS / f"free_camera_{scheme}.yaml")
+    # Every other scheme from its YAML (the tutorial start, or its own).
+    for scheme in SCHEMES:
+        path = DIAGRAMS / f"free_camera_{scheme}.yaml"
+        if scheme == "ibvs_points" or not path.exists():
+            continue
+        scenario = load_scenario(filename=path)
         scenario.max_steps = 648
         print(f"free_camera_{scheme}_step_us: {np.median(step_times_us(scenario)):.1f}")
 
