@@ -14,3 +14,25 @@ from drake_vs.control.law import (
 )
 from drake_vs.control.status import ServoStatus
 from drake_vs.control.servo import ServoCommand, servo_step
+from drake_vs.control.partitioned import (
+    PartitionedCommand,
+    longest_segment_pair,
+    partitioned_velocity,
+    polygon_sigma,
+    polygon_sigma_interaction,
+    segment_angle,
+    segment_angle_interaction,
+)
+from drake_vs.control.switching import (
+    ServoLaw,
+    SwitchingState,
+    lyapunov_functions,
+    next_law,
+    switching_step,
+)
+from drake_vs.control.trajectory import (
+    PROFILES,
+    FeatureTrajectory,
+    plan_feature_trajectory,
+    tracking_velocity,
+)

@@ -55,3 +55,11 @@ from drake_vs.features.stereo import (
     stereo_point_features,
     stereo_twist_transform,
 )
+from drake_vs.features.hybrid import (
+    hybrid_25d_feature,
+    hybrid_25d_feature_from_measurements,
+    hybrid_25d_velocity,
+    hybrid_tc_xg_feature,
+    hybrid_tc_xg_feature_from_measurements,
+    hybrid_tc_xg_velocity,
+)

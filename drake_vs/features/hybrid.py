@@ -62,7 +62,9 @@ def hybrid_25d_feature_from_measurements(x, y, rho_Z, theta_u, Z_star, *,
 
     Args:
         x, y: (...,) current normalised image coordinates of the reference point.
-        rho_Z: (...,) ρ_Z = Z/Z* of that point (from a homography, or true).
+        rho_Z: (...,) ρ_Z = Z/Z* of that point (from a homography, or true);
+            ρ_Z ≤ 0 gives a non-finite s, which the servo step reports as
+            features lost.
         theta_u: (..., 3) θu of ᶜ*R_c.
         Z_star: (...,) depth of the reference point at the desired pose (the one
             3-D parameter; only L depends on it, not e).

@@ -8,5 +8,5 @@ from drake_vs.systems.free_flying_camera import FreeFlyingCamera
 from drake_vs.systems.interaction_matrix_estimator import InteractionMatrixEstimator
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from drake_vs.systems.point_projector import PointProjector
-from drake_vs.systems.pose_features import FeaturesFromPose, PoseFeatures
+from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.visual_servo_controller import VisualServoController

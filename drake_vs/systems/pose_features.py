@@ -16,22 +16,46 @@ def _parts(k):
 
 
 class _FeatureValues(LeafSystem):
-    """Computes the packed parts of _parts(k); FeaturesFromPose names them."""
+    """Computes the packed parts of _parts(k) from its inputs; the Diagrams below
+    name them. ``inputs``: (name, size) pairs, size None for the abstract X_CO."""
 
-    def __init__(self, function, k, rcond):
+    def __init__(self, function, k, rcond, inputs):
         super().__init__()
         self._function, self._k, self._rcond = function, k, rcond
-        self._X_CO_port = self.DeclareAbstractInputPort("X_CO", rigid_transform_value())
+        self._ports = []
+        for name, size in inputs:
+            if size is None:
+                port = self.DeclareAbstractInputPort(name, rigid_transform_value())
+                self._ports.append((name, port, to_matrix))
+            else:
+                port = self.DeclareVectorInputPort(name, size)
+                self._ports.append((name, port, lambda value: value))
         self.DeclareVectorOutputPort("values", sum(n for _, n in _parts(k)), self._Calc)
 
     def _Calc(self, context, output):
-        f = self._function(to_matrix(self._X_CO_port.Eval(context)))
+        f = self._function(*(convert(port.Eval(context))
+                             for _, port, convert in self._ports))
         L = np.asarray(f.L, dtype=float).reshape(self._k, 6)
         L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
         output.SetFromVector(np.concatenate([
             np.asarray(f.s, dtype=float).reshape(self._k),
             np.asarray(f.s_star, dtype=float).reshape(self._k), L.ravel(),
             L_pinv.ravel(), [condition_number(sv, rank)]]))
+
+
+def _build_features(diagram, function, num_features, rcond, inputs):
+    if not callable(function):
+        raise TypeError("feature_function must be callable and return a FeatureSet")
+    if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
+        raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
+    k = int(num_features)
+    builder = DiagramBuilder()
+    values = builder.AddNamedSystem(
+        "values", _FeatureValues(function, k, float(rcond), inputs))
+    for name, _ in inputs:
+        builder.ExportInput(values.GetInputPort(name), name)
+    export_split(builder, values.GetOutputPort("values"), _parts(k))
+    builder.BuildInto(diagram)
 
 
 class FeaturesFromPose(Diagram):
@@ -64,17 +88,42 @@ class FeaturesFromPose(Diagram):
 
     def __init__(self, *, feature_function, num_features, rcond=DEFAULT_RCOND):
         super().__init__()
-        if not callable(feature_function):
-            raise TypeError("feature_function must be callable: X_CO (4, 4) → FeatureSet")
-        if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
-            raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
-        k = int(num_features)
-        builder = DiagramBuilder()
-        values = builder.AddNamedSystem(
-            "values", _FeatureValues(feature_function, k, float(rcond)))
-        builder.ExportInput(values.GetInputPort("X_CO"), "X_CO")
-        export_split(builder, values.GetOutputPort("values"), _parts(k))
-        builder.BuildInto(self)
+        _build_features(self, feature_function, num_features, rcond, [("X_CO", None)])
+
+
+class FeaturesFromVectors(Diagram):
+    """A feature vector computed from measured vectors (a homography's partial
+    pose, say), with its interaction matrix and the matrix's pseudo-inverse.
+
+    .. pydrake_system::
+
+        name: FeaturesFromVectors
+        input_ports:
+        - (one per entry of input_sizes)
+        output_ports:
+        - features
+        - desired_features
+        - interaction_matrix
+        - interaction_matrix_pinv
+        - condition_number
+
+    ``feature_function(*inputs)`` receives the input vectors in the order of
+    ``input_sizes`` and returns a ``FeatureSet`` of ``num_features`` features.
+
+    Args:
+        input_sizes: [(name, size), ...] of the vector input ports.
+        feature_function: (*vectors) → FeatureSet, a layer-2 function.
+        num_features: k.
+        rcond: relative pseudo-inverse threshold.
+    """
+
+    def __init__(self, *, input_sizes, feature_function, num_features,
+                 rcond=DEFAULT_RCOND):
+        super().__init__()
+        inputs = [(str(name), int(size)) for name, size in input_sizes]
+        if not inputs or any(size <= 0 for _, size in inputs):
+            raise ValueError(f"input_sizes must list (name, size > 0), got {input_sizes!r}")
+        _build_features(self, feature_function, num_features, rcond, inputs)
 
 
 class PoseFeatures(FeaturesFromPose):
