@@ -20,19 +20,34 @@ from drake_vs.features.points import project_points
 from drake_vs.features.polar import polar_features
 from drake_vs.features.spherical import spherical_features
 from drake_vs.features.stereo import stereo_point_features
+from drake_vs.control.trajectory import plan_feature_trajectory
 from drake_vs.systems import (
     FeaturesFromPose,
+    FeatureTrajectorySource,
     InteractionMatrixEstimator,
+    PartitionedController,
     PoseFeatures,
+    SwitchingController,
 )
 
 
 def add_ibvs_points(builder, scenario, r, projector):
-    """IBVS on the image points (34.12) with the L̂ of ``scenario.interaction``."""
+    """IBVS on the image points (34.12) with the L̂ of ``scenario.interaction``;
+    with ``planned_duration`` T > 0, toward a planned s*(t) from s(0) to s* in T
+    seconds, with the feed-forward L̂⁺ ṡ* (34.5.3)."""
     s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
     features = projector.GetOutputPort("features")
-    desired = builder.AddNamedSystem(
-        "desired_features", ConstantVectorSource(s_star)).get_output_port()
+    error_time_derivative = None
+    if scenario.planned_duration > 0:
+        s_initial, _ = project_points(r.X_CO_initial.GetAsMatrix4(), r.p_OP)
+        plan = builder.AddNamedSystem("feature_plan", FeatureTrajectorySource(
+            trajectory=plan_feature_trajectory(s_initial, s_star,
+                                               scenario.planned_duration)))
+        desired = plan.GetOutputPort("desired_features")
+        error_time_derivative = plan.GetOutputPort("error_time_derivative")
+    else:
+        desired = builder.AddNamedSystem(
+            "desired_features", ConstantVectorSource(s_star)).get_output_port()
     estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
         mode=scenario.interaction, desired_features=s_star, desired_depths=Z_star))
     builder.Connect(features, estimator.GetInputPort("features"))
@@ -40,7 +55,47 @@ def add_ibvs_points(builder, scenario, r, projector):
     return SchemePorts(
         features=features, desired_features=desired,
         interaction_matrix_pinv=estimator.GetOutputPort("interaction_matrix_pinv"),
-        condition_number=estimator.GetOutputPort("condition_number"))
+        condition_number=estimator.GetOutputPort("condition_number"),
+        error_time_derivative=error_time_derivative,
+        convergence_start_time=max(scenario.planned_duration, 0.0))
+
+
+def _point_controller_ports(builder, projector, controller, s_star):
+    """Wires a PartitionedController / SwitchingController to the projector."""
+    for name in ("features", "depths", "visibility"):
+        builder.Connect(projector.GetOutputPort(name), controller.GetInputPort(name))
+    desired = builder.AddNamedSystem(
+        "desired_features", ConstantVectorSource(s_star)).get_output_port()
+    # No L̂ to condition: report 1 (the trace's column stays meaningful).
+    condition = builder.AddNamedSystem(
+        "condition_number", ConstantVectorSource([1.0])).get_output_port()
+    return SchemePorts(features=projector.GetOutputPort("features"),
+                       desired_features=desired, condition_number=condition,
+                       controller=controller)
+
+
+def add_partitioned(builder, scenario, r, projector):
+    """The partitioned law (34.4.2): α → ω_z, polygon area → v_z, points → v_xy."""
+    s_star, _ = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    controller = builder.AddNamedSystem("controller", PartitionedController(
+        desired_features=s_star, gain=scenario.gain, gain_vz=scenario.gain_vz,
+        gain_wz=scenario.gain_wz, period=scenario.period,
+        convergence_threshold=scenario.stop_error))
+    return _point_controller_ports(builder, projector, controller, s_star)
+
+
+def add_switching(builder, scenario, r, projector):
+    """IBVS on the points ⇄ PBVS (ᶜt_o, θu) by the thresholds γ_P, γ_I (34.5.2)."""
+    s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    controller = builder.AddNamedSystem("controller", SwitchingController(
+        desired_features=s_star, desired_depths=Z_star, X_CdO=r.X_CdO,
+        gain=scenario.gain, gamma_I=scenario.gamma_I, gamma_P=scenario.gamma_P,
+        period=scenario.period, interaction=scenario.interaction,
+        convergence_threshold=scenario.stop_error))
+    builder.Connect(projector.GetOutputPort("X_CO"), controller.GetInputPort("X_CO"))
+    ports = _point_controller_ports(builder, projector, controller, s_star)
+    ports.extra_outputs["active_law"] = controller.GetOutputPort("active_law")
+    return ports
 
 
 def add_features_from_pose(builder, projector, system, name):
@@ -122,6 +177,8 @@ SCHEMES = {
     "ibvs_points": add_ibvs_points,
     "pbvs_cto": _pbvs("cto"),
     "pbvs_cstar_tc": _pbvs("cstar_tc"),
+    "partitioned": add_partitioned,
+    "switching": add_switching,
     "hybrid_25d": _hybrid_scheme(
         hybrid_25d_feature, "2.5-D (34.4.1): (x, y, log Z/Z*, θu) of the target's centre."),
     "hybrid_tc_xg": _hybrid_scheme(

@@ -16,10 +16,15 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
                   "image_points", "depths", "condition_number")
 
 
-def trace_columns(num_features, num_points, num_positions=0):
+# Scalar outputs recorded when a diagram exports them (one column each).
+OPTIONAL_RECORDED = ("active_law",)
+
+
+def trace_columns(num_features, num_points, num_positions=0, optional=()):
     """The trace's columns: ViSP's row layout, then status, conditioning, the
-    target points in pixels (u_i, v_i), their depths, the RMS pixel error and, for
-    an arm, its joint positions q1 … qn."""
+    target points in pixels (u_i, v_i), their depths, the RMS pixel error, for
+    an arm its joint positions q1 … qn, and the optional scalars present (the
+    switching scheme's ``active_law``)."""
     return (
         ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
          "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
@@ -29,6 +34,7 @@ def trace_columns(num_features, num_points, num_positions=0):
         + [f"Z{i}" for i in range(num_points)]
         + ["pixel_error_rms"]
         + [f"q{i + 1}" for i in range(num_positions)]
+        + list(optional)
     )
 
 
@@ -66,13 +72,16 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     simulator = Simulator(diagram, context)
     port = {name: diagram.GetOutputPort(name) for name in RECORDED_PORTS}
     q_port = diagram.GetOutputPort("q") if diagram.HasOutputPort("q") else None
+    optional = [name for name in OPTIONAL_RECORDED if diagram.HasOutputPort(name)]
+    optional_ports = [diagram.GetOutputPort(name) for name in optional]
     k_s = port["features"].size()
     n = port["depths"].size()
     n_q = q_port.size() if q_port else 0
     # Raw samples, one row each: t, v (6), ‖e‖, X_CO as 3×4, s, status, cond, points,
     # Z, q.
-    raw = np.empty((max_steps, 1 + 6 + 1 + 12 + k_s + 2 + 2 * n + n + n_q))
-    cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q])
+    n_o = len(optional)
+    raw = np.empty((max_steps, 1 + 6 + 1 + 12 + k_s + 2 + 2 * n + n + n_q + n_o))
+    cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o])
     outcome = "max_steps"
     if simulator_hook is not None:
         simulator_hook(simulator)
@@ -95,6 +104,8 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         e = port["error"].Eval(context)
         code = port["status"].Eval(context)[0]
         row[cols[1]:cols[2]] = port["camera_twist"].Eval(context)
+        for j, optional_port in enumerate(optional_ports):  # After the update.
+            row[cols[10] + j] = optional_port.Eval(context)[0]
         row[cols[2]] = np.sqrt(e @ e)
         row[cols[5]] = code
         if code == ServoStatus.CONVERGED:
@@ -120,4 +131,4 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         pixels.reshape(len(raw), -1), raw[:, cols[8]:cols[9]],
         pixel_error_rms(pixels, desired_pixels), raw[:, cols[9]:],
     ])
-    return Trace.FromArray(trace_columns(k_s, n, n_q), data), outcome
+    return Trace.FromArray(trace_columns(k_s, n, n_q, optional), data), outcome

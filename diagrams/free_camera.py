@@ -17,6 +17,7 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.diagrams._scenario import (
     check_finite_pose,
+    check_positive_number,
     check_points_visible,
     check_servo_fields,
     load_scenario_file,
@@ -56,7 +57,10 @@ class Scenario:
     stops being finite (``diverged``). ``scheme`` is one of
     ``_free_camera_schemes.SCHEMES``; ``interaction`` (the L̂ mode) applies to the
     image-feature schemes (``ibvs_*``); ``X_LR`` is the right camera of the stereo
-    rig in the (left) camera frame, for ``ibvs_stereo``.
+    rig in the (left) camera frame, for ``ibvs_stereo``; ``gain_vz``, ``gain_wz``
+    are λ_vz, λ_ωz of ``partitioned``; ``gamma_I``, ``gamma_P`` the thresholds of
+    ``switching``; ``planned_duration`` T > 0 makes ``ibvs_points`` follow a
+    planned s*(t) from s(0) to s* in T seconds (34.5.3).
     """
 
     diagram: str = "free_camera"
@@ -74,6 +78,11 @@ class Scenario:
     camera: CameraIntrinsics = dataclasses.field(default_factory=CameraIntrinsics)
     X_LR: Transform = dataclasses.field(
         default_factory=lambda: Transform(translation=[0.1, 0.0, 0.0]))
+    gain_vz: float = 0.5
+    gain_wz: float = 0.5
+    gamma_I: float = 1.0
+    gamma_P: float = 4.0
+    planned_duration: float = 0.0
     max_linear_speed: float = math.inf
     max_angular_speed: float = math.inf
     divergence_depth_ratio: float = 20.0
@@ -102,6 +111,13 @@ def validate(scenario):
     if scenario.scheme not in SCHEMES:
         raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of "
                          f"{tuple(SCHEMES)}")
+    for name in ("gain_vz", "gain_wz", "gamma_I", "gamma_P"):
+        check_positive_number(name, getattr(scenario, name))
+    if not (isinstance(scenario.planned_duration, (int, float))
+            and 0 <= scenario.planned_duration < math.inf):
+        raise ValueError(f"planned_duration: must be ≥ 0 s, got {scenario.planned_duration!r}")
+    if scenario.planned_duration > 0 and scenario.scheme != "ibvs_points":
+        raise ValueError("planned_duration: feature planning is for scheme ibvs_points")
     for name in ("max_linear_speed", "max_angular_speed"):
         value = getattr(scenario, name)
         if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):

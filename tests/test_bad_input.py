@@ -56,7 +56,7 @@ def test_tutorial_builds():
 
 
 @pytest.mark.parametrize("field, value", [
-    ("scheme", "ibvs_lines"),
+    ("scheme", "ibvs_ellipses"),
     ("scheme", ""),
     ("interaction", "median"),
     ("gain", 0.0),
@@ -73,6 +73,12 @@ def test_tutorial_builds():
     ("max_linear_speed", 0.0),
     ("max_angular_speed", -1.0),
     ("divergence_depth_ratio", 0.0),
+    ("gain_vz", 0.0),
+    ("gain_wz", -0.5),
+    ("gamma_I", math.nan),
+    ("gamma_P", -1.0),
+    ("planned_duration", -1.0),
+    ("planned_duration", math.inf),
 ])
 def test_bad_scalar_field(field, value):
     _assert_build_refuses(dataclasses.replace(_tutorial(), **{field: value}), field)
@@ -168,13 +174,19 @@ def test_bad_camera_from_yaml():
     assert "width" in message
 
 
+def test_planning_is_refused_for_schemes_it_does_not_apply_to():
+    _assert_build_refuses(
+        dataclasses.replace(_tutorial(), scheme="pbvs_cto", planned_duration=2.0),
+        "planned_duration")
+
+
 @pytest.mark.parametrize("replace", [
     ("gain: 0.5", "gain: 0"), ("gain: 0.5", "gain: -1"), ("gain: 0.5", "gain: .nan"),
     ("period: 0.04", "period: 0"), ("period: 0.04", "period: -0.04"),
     ("period: 0.04", "period: .nan"), ("max_steps: 1000", "max_steps: 0"),
     ("stop_error: 1.0e-6", "stop_error: -1"),
     ("interaction: current", "interaction: nearest"),
-    ("scheme: ibvs_points", "scheme: ibvs_moments"),
+    ("scheme: ibvs_points", "scheme: ibvs_photometric"),
 ])
 def test_bad_field_from_yaml(replace):
     old, new = replace

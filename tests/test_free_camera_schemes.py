@@ -89,21 +89,46 @@ def test_hybrid_tc_xg_moves_the_camera_and_x_g_on_straight_lines():
     assert _off_line(centre[:, :2] / centre[:, 2:]) < 5e-3
 
 
-@pytest.mark.parametrize("name, retreats", [
-    ("free_camera_rot160_ibvs_points.yaml", True),
-    ("free_camera_rot160_ibvs_polar.yaml", False),
-    ("free_camera_rot160_hybrid_25d.yaml", False),
+@pytest.mark.parametrize("name, depth_range", [
+    ("free_camera_rot160_ibvs_points.yaml", (1.0, 6.1)),   # retreats 6×
+    ("free_camera_switching.yaml", (1.0, 3.1)),            # IBVS, then PBVS
+    ("free_camera_rot160_partitioned.yaml", (0.72, 1.08)),
+    ("free_camera_rot160_ibvs_polar.yaml", (1.0, 1.0)),
+    ("free_camera_rot160_hybrid_25d.yaml", (1.0, 1.0)),
 ])
-def test_rotation_of_160_deg_about_the_optical_axis(name, retreats):
-    # Fig. 34.14: IBVS on points retreats far along the optical axis; the others
-    # turn in place.
+def test_rotation_of_160_deg_about_the_optical_axis(name, depth_range):
+    # Fig. 34.14: IBVS on points retreats far along the optical axis (measured
+    # Z/Z* up to 6.0); switching cuts the retreat short (3.05), the partitioned
+    # law moves a little along the axis, polar and 2.5-D turn in place.
     trace, summary = _run(name)
     assert summary["status"] == "converged"
-    depth_ratio = summary["max_depth"] / 0.75
-    if retreats:
-        assert depth_ratio > 3.0  # Measured 6.0.
-    else:
-        assert depth_ratio < 1.01
+    low, high = depth_range
+    assert summary["min_depth"] / 0.75 >= low - 1e-9
+    assert summary["max_depth"] / 0.75 <= high + 1e-9
+    if name == "free_camera_rot160_ibvs_points.yaml":
+        assert summary["max_depth"] / 0.75 > 5.0
+
+
+def test_switching_reports_its_active_law_and_switches_to_pbvs():
+    trace, summary = _run("free_camera_switching.yaml")
+    law = trace["active_law"]
+    assert law[0] == 0 and law[-1] == 1  # IBVS first, PBVS at the end.
+    switches = np.flatnonzero(np.diff(law))
+    assert len(switches) == 1
+    # It switched when ½‖e_P‖² passed γ_P = 4 (it starts at ½θ² = 3.9).
+    assert 10 < switches[0] < 40
+
+
+def test_planned_trajectory_starts_at_s0_and_is_tracked():
+    # 34.5.3: s*(0) = s(0), so e starts at 0 and, with the feed-forward, stays
+    # small while s*(t) moves; without a plan e starts at ‖s(0) − s*‖.
+    planned, summary = _run("free_camera_planned.yaml")
+    direct, _ = _run("free_camera_tutorial.yaml")
+    assert planned["e_norm"][0] < 1e-12
+    during = planned["t"] <= 4.0
+    assert planned["e_norm"][during].max() < 0.02 * direct["e_norm"][0]
+    assert summary["status"] == "converged"
+    assert planned["t"][-1] > 4.0  # Not "converged" at t = 0, where e = 0.
 
 
 @pytest.mark.parametrize("mode", ["current", "desired", "mean"])

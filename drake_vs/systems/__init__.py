@@ -3,10 +3,12 @@
 from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
 from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
 from drake_vs.systems.feature_detector import FeatureDetector
+from drake_vs.systems.feature_trajectory import FeatureTrajectorySource
 from drake_vs.systems.frame_pose import FramePoseFromPositions
 from drake_vs.systems.free_flying_camera import FreeFlyingCamera
 from drake_vs.systems.interaction_matrix_estimator import InteractionMatrixEstimator
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from drake_vs.systems.point_projector import PointProjector
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
+from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
 from drake_vs.systems.visual_servo_controller import VisualServoController

@@ -1,0 +1,13 @@
+# The partitioned scheme (34.4.2) from the ViSP tutorial start: ω_z from the angle α
+# of the longest desired segment, v_z from the polygon's area, v_xy from the points.
+diagram: free_camera
+scheme: partitioned
+gain: 0.5
+gain_vz: 0.5
+gain_wz: 0.5
+period: 0.04
+max_steps: 1000
+stop_error: 1.0e-6
+target_points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]
+X_CO_initial: {translation: [0.15, -0.1, 1.0], rotation: !AngleAxis {angle_deg: 51.96152422706632, axis: [0.19245008972987526, -0.19245008972987526, 0.9622504486493763]}}
+X_CO_desired: {translation: [0, 0, 0.75]}

@@ -1,0 +1,13 @@
+# Feature trajectory planning (34.5.3): IBVS toward a min-jerk s*(t) from s(0) to
+# s* in 4 s, with the feed-forward L̂⁺ ṡ*; from the ViSP tutorial start.
+diagram: free_camera
+scheme: ibvs_points
+interaction: current
+planned_duration: 4.0
+gain: 0.5
+period: 0.04
+max_steps: 1000
+stop_error: 1.0e-6
+target_points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]
+X_CO_initial: {translation: [0.15, -0.1, 1.0], rotation: !AngleAxis {angle_deg: 51.96152422706632, axis: [0.19245008972987526, -0.19245008972987526, 0.9622504486493763]}}
+X_CO_desired: {translation: [0, 0, 0.75]}
