@@ -1,5 +1,6 @@
-"""Eye-in-hand IBVS on the Viper 850: the arm servoes its rendered wrist camera to
-the image it was shown.
+"""Eye-in-hand visual servoing on the Viper 850: the arm servoes its rendered wrist
+camera to the image it was shown — IBVS on the disks by default; PBVS with the
+pose by PnP, or 2.5-D with the homography, from the same images (``scheme``).
 
 rendered wrist camera (RgbdSensor on ``link6`` at ``camera_optical``) →
 FeatureDetector → InteractionMatrixEstimator → VisualServoController →
@@ -60,7 +61,9 @@ class Scenario:
 
     ``X_WO`` is the target plate's pose in the world (the arm's base is the world
     origin), ``X_CO_desired`` the plate in the camera frame at the goal, ``q_initial``
-    the arm's start [rad]. ``dynamics`` is "kinematic" or "dynamic" (the plant with
+    the arm's start [rad]. ``scheme``: ``ibvs_points``, ``pbvs_cto``,
+    ``pbvs_cstar_tc`` or ``hybrid_25d`` (``_arm_schemes.ARM_SCHEMES``).
+    ``dynamics`` is "kinematic" or "dynamic" (the plant with
     joint PD control, ``time_step``, ``pd_gains``). ``depth``: the L̂ estimator's Z
     from the depth image ("measured") or Z* ("desired"). ``desired_features``:
     "taught" (rendered at the goal) or "model" (projected). ``intrinsics_error``: the

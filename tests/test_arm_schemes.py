@@ -46,3 +46,16 @@ def test_miscalibration_biases_pbvs_but_not_taught_features():
         assert summary["status"] == "converged"
         assert summary["final_pose_error_mm"] < 0.1
         assert summary["final_pose_error_deg"] < 0.05
+
+
+@pytest.mark.parametrize("intrinsics_error", [0.0, 0.05])
+def test_hybrid_25d_from_the_homography_reaches_the_pose(intrinsics_error):
+    # 34.4.1 with ᶜ*R_c and ρ_Z from the homography of the detected disks (34.6):
+    # no pose estimation, no model but the plate's normal — and, the desired image
+    # being taught, no bias from 5 % wrong intrinsics either.
+    trace, summary = _run(scheme="hybrid_25d", intrinsics_error=intrinsics_error)
+    assert summary["status"] == "converged"
+    assert summary["final_pixel_error_rms"] < 0.3
+    assert summary["final_pose_error_mm"] < 0.1
+    assert summary["final_pose_error_deg"] < 0.05
+    assert trace["status"][0] == 0  # The homography was valid from the start.
