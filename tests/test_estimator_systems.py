@@ -83,3 +83,57 @@ def test_homography_estimator_reports_degenerate_points():
     assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
     npt.assert_array_equal(system.GetOutputPort("theta_u").Eval(context), np.zeros(3))
     assert system.GetOutputPort("depth_ratio").Eval(context)[0] == 1.0
+
+
+BOX = np.array([[-0.1, -0.1, 0.0], [0.1, -0.1, 0.05], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.08],
+                [0.0, 0.0, 0.12], [0.05, -0.07, -0.06], [-0.06, 0.03, 0.1],
+                [0.08, 0.06, -0.04]])
+
+
+def test_essential_estimator_gives_rotation_and_direction_and_reports_degeneracy():
+    from drake_vs.estimation import EstimationStatus
+    from drake_vs.systems.two_view_estimators import EssentialEstimator
+
+    X_CdO_box = RigidTransform(RollPitchYaw(math.pi, 0, 0), [0.0, 0.0, 0.7])
+    s_star, _ = project_points(X_CdO_box.GetAsMatrix4(), BOX)
+    system = EssentialEstimator(desired_features=s_star)
+    X_CO_box = RigidTransform(RollPitchYaw(math.pi + 0.15, 0.1, 0.3), [0.08, -0.05, 0.8])
+    s, _ = project_points(X_CO_box.GetAsMatrix4(), BOX)
+    context = _fix(system, s)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 1.0
+    X_CdC = X_CdO_box.multiply(X_CO_box.inverse())
+    npt.assert_allclose(system.GetOutputPort("theta_u").Eval(context),
+                        theta_u_from_rotation(X_CdC.rotation().matrix()), atol=1e-7)
+    t = X_CdC.translation()
+    npt.assert_allclose(system.GetOutputPort("translation_direction").Eval(context),
+                        t / np.linalg.norm(t), atol=1e-7)
+    # Near convergence (0.1 mm, 0.01° from the goal) the geometry degenerates.
+    X_near = RigidTransform(RollPitchYaw(math.pi + 1.7e-4, 0, 0), [1e-4, 0.0, 0.7])
+    s_near, _ = project_points(X_near.GetAsMatrix4(), BOX)
+    context = _fix(system, s_near)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 0.0
+    assert system.GetOutputPort("status").Eval(context)[0] == EstimationStatus.DEGENERATE
+
+
+def test_stereo_depth_estimator_triangulates_the_depths():
+    from drake_vs.systems.two_view_estimators import StereoDepthEstimator
+
+    X_LR = RigidTransform(RollPitchYaw(0.0, -0.05, 0.0), [0.12, 0.0, 0.0])
+    system = StereoDepthEstimator(X_LR=X_LR, num_points=4)
+    s_left, Z_left = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    X_RO = X_LR.inverse().multiply(X_CO)
+    s_right, Z_right = project_points(X_RO.GetAsMatrix4(), TARGET_POINTS_O)
+    context = _fix(system, s_left)
+    system.GetInputPort("right_features").FixValue(context, s_right)
+    assert system.GetOutputPort("valid").Eval(context)[0] == 1.0
+    npt.assert_allclose(system.GetOutputPort("depths").Eval(context), Z_left, atol=1e-9)
+    npt.assert_allclose(system.GetOutputPort("right_depths").Eval(context), Z_right,
+                        atol=1e-9)
+    npt.assert_allclose(system.GetOutputPort("points").Eval(context).reshape(4, 3),
+                        [X_CO.multiply(p) for p in TARGET_POINTS_O], atol=1e-9)
+    # A parallel rig seeing the same image on both sides: parallel rays.
+    parallel = StereoDepthEstimator(X_LR=RigidTransform([0.12, 0.0, 0.0]), num_points=4)
+    context = _fix(parallel, s_left)
+    parallel.GetInputPort("right_features").FixValue(context, s_left)
+    assert parallel.GetOutputPort("valid").Eval(context)[0] == 0.0
+    assert np.all(np.isfinite(parallel.GetOutputPort("depths").Eval(context)))

@@ -11,4 +11,5 @@ from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from drake_vs.systems.point_projector import PointProjector
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
+from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
 from drake_vs.systems.visual_servo_controller import VisualServoController

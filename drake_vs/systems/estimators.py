@@ -25,17 +25,19 @@ def _points(name, values, dim):
 class _Estimator(LeafSystem):
     """features (+ visibility) → one estimate per context, in a cache entry."""
 
-    def __init__(self, num_points):
+    def __init__(self, num_points, extra_inputs=()):
         super().__init__()
         self._n = num_points
         self._s_port = self.DeclareVectorInputPort("features", 2 * num_points)
+        self._extra_ports = {name: self.DeclareVectorInputPort(name, size)
+                             for name, size in extra_inputs}
         self._visibility_port = self.DeclareVectorInputPort("visibility", num_points)
         self._estimate = self.DeclareCacheEntry(
             description="estimate",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(()), calc=self._CalcCache),
-            prerequisites_of_calc={self._s_port.ticket(),
-                                   self._visibility_port.ticket()})
+            prerequisites_of_calc={port.ticket() for port in (
+                self._s_port, self._visibility_port, *self._extra_ports.values())})
 
     def _CalcCache(self, context, value):
         s = self._s_port.Eval(context).reshape(self._n, 2)
@@ -43,7 +45,7 @@ class _Estimator(LeafSystem):
                 and not np.min(self._visibility_port.Eval(context)) >= 0.5):
             value.set_value((None, EstimationStatus.TOO_FEW_POINTS))
             return
-        result = self._Estimate(s)
+        result = self._Estimate(s, context)
         value.set_value((result, result.status))
 
     def _DeclareStatusPorts(self):
@@ -99,7 +101,7 @@ class PoseEstimator(_Estimator):
                                      prerequisites_of_calc={self._estimate.ticket()})
         self._DeclareStatusPorts()
 
-    def _Estimate(self, s):
+    def _Estimate(self, s, context):
         return estimate_pose_pnp(self._p_OP, s, method=self._method)
 
     def _CalcPose(self, context, output):
@@ -166,7 +168,7 @@ class HomographyEstimator(_Estimator):
                 prerequisites_of_calc={self._estimate.ticket()})
         self._DeclareStatusPorts()
 
-    def _Estimate(self, s):
+    def _Estimate(self, s, context):
         fit = estimate_homography(s, self._s_star)
         if fit.status != EstimationStatus.OK:
             return decompose_homography(np.eye(3))._replace(status=fit.status)
