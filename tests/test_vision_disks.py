@@ -260,7 +260,7 @@ def test_windowed_search_finds_the_same_components_as_whole_frame_labelling(size
     images (many blobs of each colour, some touching each other or the border,
     tiny specks, odd image sizes) that must give exactly the components that
     labelling the whole frame gives."""
-    from drake_vs.vision import disks
+    from drake_vs.vision import blobs
 
     width, height = size
     rng = np.random.default_rng(7)
@@ -270,11 +270,11 @@ def test_windowed_search_finds_the_same_components_as_whole_frame_labelling(size
                    for _ in range(40)]
         rgb = render(width, height, circles=circles, rng=rng)
         hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
-        windows = disks._search_windows(disks._any_color_mask(hsv, DEFAULT_COLORS))
+        windows = blobs.search_windows(blobs.any_color_mask(hsv, DEFAULT_COLORS))
         assert 1 < len(windows) < 60
         for color in DEFAULT_COLORS:
-            whole = disks._blobs_by_area(hsv, color, [(0, 0, width, height)])
-            found = disks._blobs_by_area(hsv, color, windows)
+            whole = blobs.blobs_by_area(hsv, color, [(0, 0, width, height)])
+            found = blobs.blobs_by_area(hsv, color, windows)
             assert len(whole) > 0
             assert [(b.area, b.bbox) for b in found] == [(b.area, b.bbox) for b in whole]
             for a, b in zip(found, whole):

@@ -9,13 +9,9 @@ Segmentation is done in HSV (OpenCV's 8-bit HSV: H in [0, 180), S and V in
 obliquely seen surfaces darker, and a dark red (value ~ 90/255) must still be
 red (drake-facts §2a, lighting gotcha).
 
-Search. Labelling connected components over whole frames is what costs, so one
-pass first masks every pixel that any colour could claim (the colours' S and V
-bounds, any hue), pools that mask 4× and labels the small image; each colour is
-then segmented and labelled only in the windows around what was found there
-(``_search_windows``), which gives exactly the components that labelling the
-whole frame would (a test holds it) in about a third of the time (1.8 ms for a
-640×480 frame here).
+Search. Each colour's components are labelled only in windows found on one pooled
+mask of all colours (``drake_vs.vision.blobs``): the same components as labelling
+whole frames, about a third of the cost (1.8 ms for a 640×480 frame here).
 
 Centroid. The binary mask of the largest acceptable connected component gives
 the blob; its centroid is then refined with a *soft* weight: for a pixel that
@@ -45,6 +41,8 @@ from typing import Sequence, Tuple
 
 import cv2
 import numpy as np
+
+from drake_vs.vision.blobs import any_color_mask, blobs_by_area, search_windows
 
 HsvRange = Tuple[Tuple[int, int, int], Tuple[int, int, int]]
 
@@ -167,92 +165,6 @@ def _aspect(stats_mask):
     return float(np.sqrt(lam_max / lam_min))
 
 
-@dataclasses.dataclass(frozen=True)
-class _Blob:
-    """One 8-connected component of a mask: its pixel area, bounding box
-    (x, y, w, h) in the image, and its mask on the box grown by _MARGIN (clipped
-    to the image), whose top-left corner is ``crop_origin``."""
-
-    area: int
-    bbox: Tuple[int, int, int, int]
-    crop: np.ndarray
-    crop_origin: Tuple[int, int]
-
-    def component(self):
-        """The component's mask on its bounding box."""
-        x, y, w, h = self.bbox
-        dx, dy = x - self.crop_origin[0], y - self.crop_origin[1]
-        return self.crop[dy:dy + h, dx:dx + w]
-
-
-_MARGIN = 3          # the soft centroid looks 3 px around a component
-_SEARCH_SCALE = 4    # blobs are first found on a 4× max-pooled mask
-
-
-def _search_windows(mask):
-    """Windows (x0, y0, x1, y1) that hold every component of ``mask`` whole.
-
-    Labelling full frames is the detector's main cost, so the components are
-    found on the mask pooled by _SEARCH_SCALE (a pixel of it is set if any pixel
-    of its block is, so every component survives and stays connected), and each
-    one's window is its block box grown by _MARGIN + 1 pixels. Any subset of
-    ``mask`` (one colour's pixels) has each of its components inside a window.
-    """
-    H, W = mask.shape
-    s = _SEARCH_SCALE
-    if min(H, W) < 16 * s:
-        return [(0, 0, W, H)]
-    if H % s or W % s:
-        mask = cv2.copyMakeBorder(mask, 0, -H % s, 0, -W % s, cv2.BORDER_CONSTANT)
-    # The block means: > 0 wherever a block holds a set pixel (≥ 255/s² there).
-    small = cv2.resize(mask, (mask.shape[1] // s, mask.shape[0] // s),
-                       interpolation=cv2.INTER_AREA)
-    count, _, stats, _ = cv2.connectedComponentsWithStats(
-        small, connectivity=8, ltype=cv2.CV_32S)
-    grow = _MARGIN + 1
-    return [(max(x * s - grow, 0), max(y * s - grow, 0),
-             min((x + w) * s + grow, W), min((y + h) * s + grow, H))
-            for x, y, w, h in stats[1:count, :4]]
-
-
-def _blobs_by_area(hsv, color, windows):
-    """The components of ``color``'s mask within ``windows`` (each component whole
-    in some window, see _search_windows), largest first (ties: top-left first)."""
-    H, W = hsv.shape[:2]
-    blobs = {}
-    for x0, y0, x1, y1 in windows:
-        x0, y0, x1, y1 = int(x0), int(y0), int(x1), int(y1)
-        count, labels, stats, _ = cv2.connectedComponentsWithStats(
-            color.mask(hsv[y0:y1, x0:x1]), connectivity=8, ltype=cv2.CV_32S)
-        for label in range(1, count):
-            x, y, w, h, a = (int(v) for v in stats[label])
-            m = _MARGIN
-            if ((x < m and x0 > 0) or (y < m and y0 > 0)
-                    or (x + w + m > x1 - x0 and x1 < W)
-                    or (y + h + m > y1 - y0 and y1 < H)):
-                # Cut (or its margin cut) by this window: it lies whole, with its
-                # margin, in its own window.
-                continue
-            key = (x + x0, y + y0, w, h, a)
-            if key in blobs:                        # windows may overlap
-                continue
-            cx0, cy0 = max(x - _MARGIN, 0), max(y - _MARGIN, 0)
-            cx1, cy1 = min(x + w + _MARGIN, x1 - x0), min(y + h + _MARGIN, y1 - y0)
-            crop = (labels[cy0:cy1, cx0:cx1] == label).astype(np.uint8)
-            blobs[key] = _Blob(area=a, bbox=(x + x0, y + y0, w, h), crop=crop,
-                               crop_origin=(cx0 + x0, cy0 + y0))
-    return sorted(blobs.values(), key=lambda b: (-b.area, b.bbox[1], b.bbox[0]))
-
-
-def _any_color_mask(hsv, colors):
-    """A superset of every colour's mask: the S and V bounds of all their boxes,
-    any hue (one pass over the image instead of one per colour)."""
-    lows = [lo for c in colors for lo, _ in c.hsv_ranges]
-    highs = [hi for c in colors for _, hi in c.hsv_ranges]
-    lo = np.array([0, min(v[1] for v in lows), min(v[2] for v in lows)], np.uint8)
-    hi = np.array([179, max(v[1] for v in highs), max(v[2] for v in highs)], np.uint8)
-    return cv2.inRange(hsv, lo, hi)
-
 _GROW = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))   # 2-px rim
 
 
@@ -314,9 +226,9 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
     uv = np.zeros((n, 2))
     area = np.zeros(n)
     found = np.zeros(n, dtype=bool)
-    windows = _search_windows(_any_color_mask(hsv, colors))
+    windows = search_windows(any_color_mask(hsv, colors))
     for k, color in enumerate(colors):
-        for blob in _blobs_by_area(hsv, color, windows):
+        for blob in blobs_by_area(hsv, color, windows):
             if blob.area < min_area_px:
                 break
             x, y, w, h = blob.bbox
