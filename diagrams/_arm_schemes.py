@@ -5,16 +5,9 @@ SchemePorts, registered in ``ARM_SCHEMES``; arm_ibvs.build wires the rest."""
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_vs.diagrams._schemes import SchemePorts
+from drake_vs.diagrams._schemes import SchemePorts, add_hybrid_25d_from_homography
 from drake_vs.scenes.arm import TARGET_POINTS_O
-from drake_vs.features.hybrid import hybrid_25d_feature_from_measurements
-from drake_vs.systems import (
-    FeaturesFromVectors,
-    HomographyEstimator,
-    InteractionMatrixEstimator,
-    PoseEstimator,
-    PoseFeatures,
-)
+from drake_vs.systems import InteractionMatrixEstimator, PoseEstimator, PoseFeatures
 
 
 def add_ibvs_points(builder, scenario, r, taught, detector):
@@ -62,37 +55,14 @@ def _pbvs(feature):
 
 
 def add_hybrid_25d(builder, scenario, r, taught, detector):
-    """2.5-D servoing (34.4.1) from images alone: ᶜ*R_c and ρ_Z = Z/Z* from the
-    homography between the current and the desired disks (34.26–34.29), for the
-    reference point seen at the centroid of s*; no 3-D model but the plate's
-    normal at the goal (to pick the decomposition's solution) and Z* (L only)."""
-    s_star = taught["s_star"].reshape(-1, 2)
-    x_star, y_star = s_star.mean(axis=0)
-    # Z* of the reference point: the taught depths' mean (exact for a plate
-    # facing the camera; only L̂'s gains depend on it).
-    Z_star = float(np.mean(taught["Z_star"]))
-    n_star = -r.X_CdO.rotation().matrix()[:, 2]  # The plate's front normal, in C*.
-    homography = builder.AddNamedSystem("homography", HomographyEstimator(
-        desired_features=s_star.ravel(), n_star_hint=n_star))
-    for name in ("features", "visibility"):
-        builder.Connect(detector.GetOutputPort(name), homography.GetInputPort(name))
-
-    def feature(reference_point, depth_ratio, theta_u):
-        return hybrid_25d_feature_from_measurements(
-            reference_point[0], reference_point[1], depth_ratio[0], theta_u, Z_star,
-            x_star=x_star, y_star=y_star)
-
-    features = builder.AddNamedSystem("hybrid_features", FeaturesFromVectors(
-        input_sizes=[("reference_point", 2), ("depth_ratio", 1), ("theta_u", 3)],
-        feature_function=feature, num_features=6))
-    for name in ("reference_point", "depth_ratio", "theta_u"):
-        builder.Connect(homography.GetOutputPort(name), features.GetInputPort(name))
-    return SchemePorts(
-        features=features.GetOutputPort("features"),
-        desired_features=features.GetOutputPort("desired_features"),
-        interaction_matrix_pinv=features.GetOutputPort("interaction_matrix_pinv"),
-        condition_number=features.GetOutputPort("condition_number"),
-        visibility=homography.GetOutputPort("valid"))
+    """2.5-D servoing (34.4.1) from images alone: ᶜ*R_c and ρ_Z from the homography
+    between the current and the taught disks. Z* of the reference point is the
+    taught depths' mean (exact for a plate facing the camera)."""
+    return add_hybrid_25d_from_homography(
+        builder, features=detector.GetOutputPort("features"),
+        visibility=detector.GetOutputPort("visibility"), s_star=taught["s_star"],
+        Z_star=float(np.mean(taught["Z_star"])),
+        n_star=r.X_CdO.rotation().matrix()[:, 2])  # The plate's normal in C*.
 
 
 ARM_SCHEMES = {

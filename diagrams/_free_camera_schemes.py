@@ -10,7 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 import numpy as np
 
-from drake_vs.diagrams._schemes import SchemePorts
+from drake_vs.diagrams._schemes import SchemePorts, add_hybrid_25d_from_homography
 from drake_vs.features.feature_set import FeatureSet
 from drake_vs.features.depth_scaled import depth_scaled_pixel_points
 from drake_vs.features.hybrid import hybrid_25d_feature, hybrid_tc_xg_feature
@@ -132,6 +132,17 @@ def pose_feature_scheme(make_function, num_features, doc):
     return add
 
 
+def add_hybrid_25d_homography(builder, scenario, r, projector):
+    """2.5-D servoing with ᶜ*R_c and ρ_Z from the homography of the image points
+    (34.4.1, 34.6) instead of ground truth."""
+    s_star, Z_star = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
+    centre = r.X_CdO.multiply(r.p_OP.mean(axis=0))  # Where the centroid of s* looks.
+    return add_hybrid_25d_from_homography(
+        builder, features=projector.GetOutputPort("features"),
+        visibility=projector.GetOutputPort("visibility"), s_star=s_star,
+        Z_star=centre[2], n_star=r.X_CdO.rotation().matrix()[:, 2])
+
+
 def with_interaction_mode(function, mode, X_CdO):
     """L̂ of ``mode`` for a pose-feature function: its L at the current pose
     (``current``), at the desired pose (``desired``, constant) or their mean."""
@@ -181,6 +192,7 @@ SCHEMES = {
     "switching": add_switching,
     "hybrid_25d": _hybrid_scheme(
         hybrid_25d_feature, "2.5-D (34.4.1): (x, y, log Z/Z*, θu) of the target's centre."),
+    "hybrid_25d_homography": add_hybrid_25d_homography,
     "hybrid_tc_xg": _hybrid_scheme(
         hybrid_tc_xg_feature, "The hybrid of [40]: (ᶜ*t_c, x_g, θu_z), x_g the centre."),
     "ibvs_polar": _image_scheme(

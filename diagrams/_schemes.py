@@ -3,7 +3,10 @@ standard controller wired to them."""
 
 import dataclasses
 
-from drake_vs.systems import VisualServoController
+import numpy as np
+
+from drake_vs.features.hybrid import hybrid_25d_feature_from_measurements
+from drake_vs.systems import FeaturesFromVectors, HomographyEstimator, VisualServoController
 
 
 @dataclasses.dataclass
@@ -55,3 +58,44 @@ def add_controller(builder, scenario, scheme, visibility):
         builder.Connect(scheme.error_time_derivative,
                         controller.GetInputPort("error_time_derivative"))
     return controller
+
+
+def add_hybrid_25d_from_homography(builder, *, features, visibility, s_star, Z_star,
+                                   n_star):
+    """2.5-D servoing (34.4.1) with ᶜ*R_c and ρ_Z = Z/Z* from the homography
+    between the current points ``features`` and s* (34.26–34.29), for the reference
+    point seen at the centroid of s*. Needs no 3-D model but ``n_star`` (the plane
+    normal at the goal, either sign, to pick the decomposition's solution) and ``Z_star`` (the
+    reference point's desired depth; only L̂'s gains depend on it).
+
+    Returns:
+        SchemePorts, visibility = the homography's ``valid``.
+    """
+    s_star = np.asarray(s_star, dtype=float).reshape(-1, 2)
+    x_star, y_star = s_star.mean(axis=0)
+    # The decomposition's normal points away from the camera: orient the hint so.
+    n_star = np.asarray(n_star, dtype=float)
+    if n_star @ [x_star, y_star, 1.0] < 0:
+        n_star = -n_star
+    homography = builder.AddNamedSystem("homography", HomographyEstimator(
+        desired_features=s_star.ravel(), n_star_hint=n_star))
+    builder.Connect(features, homography.GetInputPort("features"))
+    builder.Connect(visibility, homography.GetInputPort("visibility"))
+
+    def feature(reference_point, depth_ratio, theta_u):
+        return hybrid_25d_feature_from_measurements(
+            reference_point[0], reference_point[1], depth_ratio[0], theta_u,
+            float(Z_star), x_star=x_star, y_star=y_star)
+
+    inputs = ("reference_point", "depth_ratio", "theta_u")
+    hybrid = builder.AddNamedSystem("hybrid_features", FeaturesFromVectors(
+        input_sizes=list(zip(inputs, (2, 1, 3))), feature_function=feature,
+        num_features=6))
+    for name in inputs:
+        builder.Connect(homography.GetOutputPort(name), hybrid.GetInputPort(name))
+    return SchemePorts(
+        features=hybrid.GetOutputPort("features"),
+        desired_features=hybrid.GetOutputPort("desired_features"),
+        interaction_matrix_pinv=hybrid.GetOutputPort("interaction_matrix_pinv"),
+        condition_number=hybrid.GetOutputPort("condition_number"),
+        visibility=homography.GetOutputPort("valid"))

@@ -15,6 +15,7 @@ from drake_vs.control import (
     stability_margins,
 )
 from drake_vs.interaction.analytic import PointInteractionEstimator
+from reference_math import L_points
 
 
 def _rng(seed):
@@ -202,16 +203,6 @@ def test_stability_margins_against_definition():
 # ---------------------------------------------------------------- L̂ estimator
 
 
-def _Lx_reference(s, Z):
-    """The chapter's (34.12), one point at a time."""
-    rows = []
-    for i in range(len(Z)):
-        x, y, z = s[2 * i], s[2 * i + 1], Z[i]
-        rows.append([-1 / z, 0, x / z, x * y, -(1 + x * x), y])
-        rows.append([0, -1 / z, y / z, 1 + y * y, -x * y, -x])
-    return np.array(rows)
-
-
 S_STAR = np.array([-0.1, -0.1, 0.1, -0.1, 0.1, 0.1, -0.1, 0.1])
 Z_STAR = np.array([0.5, 0.5, 0.5, 0.5])
 
@@ -220,8 +211,8 @@ def test_estimator_modes():
     rng = _rng(9)
     s = rng.normal(scale=0.2, size=8)
     Z = rng.uniform(0.4, 1.5, size=4)
-    L_star = _Lx_reference(S_STAR, Z_STAR)
-    L_cur = _Lx_reference(s, Z)
+    L_star = L_points(S_STAR, Z_STAR)
+    L_cur = L_points(s, Z)
     npt.assert_allclose(PointInteractionEstimator("desired", S_STAR, Z_STAR)(s, Z), L_star,
                         atol=1e-14)
     npt.assert_allclose(PointInteractionEstimator("current", S_STAR, Z_STAR)(s, Z), L_cur,
@@ -238,8 +229,8 @@ def test_estimator_modes():
     Lc = PointInteractionEstimator("current", S_STAR, Z_STAR)(sb, Zb)
     Lm = PointInteractionEstimator("mean", S_STAR, Z_STAR)(sb, Zb)
     for i in range(3):
-        npt.assert_allclose(Lc[i], _Lx_reference(sb[i], Zb[i]), atol=1e-14)
-        npt.assert_allclose(Lm[i], 0.5 * (_Lx_reference(sb[i], Zb[i]) + L_star), atol=1e-14)
+        npt.assert_allclose(Lc[i], L_points(sb[i], Zb[i]), atol=1e-14)
+        npt.assert_allclose(Lm[i], 0.5 * (L_points(sb[i], Zb[i]) + L_star), atol=1e-14)
 
 
 @pytest.mark.parametrize("args", [

@@ -3,7 +3,6 @@
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.features.depth_scaled import (
@@ -14,47 +13,26 @@ from drake_vs.features.depth_scaled import (
 )
 from drake_vs.features.points import project_points
 from drake_vs.spatial import inverse_pose, rotation_from_theta_u, se3_exp
-from reference_math import expm_taylor, twist_matrix
+from fixtures_geometry import POSES, SQUARE, TWISTS
+from reference_math import moved, pose_from_rpy, twist_derivative
 
 CAMERA = PinholeCamera(width=640, height=480, focal_x=800.0, focal_y=780.0,
                        center_x=320.0, center_y=240.0)
 K_PIX = intrinsic_matrix(CAMERA)
-SQUARE = np.array([[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0],
-                   [-0.1, 0.1, 0.0]])
 # Non-coplanar, with distinct principal moments.
 P_OP = np.array([[-0.1, -0.1, 0.0], [0.14, -0.08, 0.02], [0.1, 0.1, -0.05],
                  [-0.07, 0.12, 0.06]])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-X_CdO = _pose([0.0, 0.0, 0.0], [0.0, 0.0, 0.6])
-TWISTS = list(np.eye(6)) + [np.random.default_rng(0).normal(size=6)]
-
-
-def _moved(X_CO, v_c, dt):
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_CO
+X_CdO = pose_from_rpy([0.0, 0.0, 0.0], [0.0, 0.0, 0.6])
 
 
 @pytest.mark.parametrize("K", [None, K_PIX])
 def test_interaction_matrix_finite_differences(K):
-    h = 1e-6
     for X_CO in POSES:
         fs = depth_scaled_pixel_points(X_CO, P_OP, K=K)
         for v_c in TWISTS:
-            d = (depth_scaled_pixel_points(_moved(X_CO, v_c, h), P_OP, K=K).s
-                 - depth_scaled_pixel_points(_moved(X_CO, v_c, -h), P_OP, K=K).s)
-            npt.assert_allclose(d / (2 * h), fs.L @ v_c, rtol=1e-6,
+            d = twist_derivative(lambda X: depth_scaled_pixel_points(X, P_OP, K=K).s,
+                                 X_CO, v_c)
+            npt.assert_allclose(d, fs.L @ v_c, rtol=1e-6,
                                 atol=1e-7 * np.abs(fs.L).max())
 
 
@@ -92,8 +70,8 @@ def _hessian(X_CO, p, h=1e-3):
     H = np.zeros((6, 6))
     for i in range(6):
         for j in range(i, 6):
-            q = [_cost(_moved(X_CO, E[i] + sgn * E[j], h), p) +
-                 _cost(_moved(X_CO, E[i] + sgn * E[j], -h), p) for sgn in (1.0, -1.0)]
+            q = [_cost(moved(X_CO, E[i] + sgn * E[j], h), p) +
+                 _cost(moved(X_CO, E[i] + sgn * E[j], -h), p) for sgn in (1.0, -1.0)]
             H[i, j] = H[j, i] = (q[0] - q[1]) / (4 * h * h)
     return H
 
@@ -167,9 +145,9 @@ def test_pixel_coordinates_weight_the_law_and_can_stall():
 
 def test_bad_input():
     with pytest.raises(ValueError, match="behind"):
-        depth_scaled_pixel_points(_pose([0, 0, 0], [0, 0, -1.0]), P_OP)
+        depth_scaled_pixel_points(pose_from_rpy([0, 0, 0], [0, 0, -1.0]), P_OP)
     lost = depth_scaled_pixel_points(
-        np.stack([POSES[0], _pose([0, 0, 0], [0, 0, -1.0])]), P_OP, invalid="nan")
+        np.stack([POSES[0], pose_from_rpy([0, 0, 0], [0, 0, -1.0])]), P_OP, invalid="nan")
     assert np.all(np.isfinite(lost.s[0])) and np.all(np.isnan(lost.s[1]))
     with pytest.raises(ValueError, match="3N"):
         depth_scaled_interaction_matrix(np.zeros(4))

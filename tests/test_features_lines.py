@@ -3,7 +3,6 @@
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.lines import (
     line_features,
@@ -17,33 +16,14 @@ from drake_vs.features.lines import (
     segment_interaction_matrix,
 )
 from drake_vs.features.points import project_points
-from reference_math import expm_taylor, twist_matrix
+from fixtures_geometry import POSES, TWISTS
+from reference_math import moved, pose_from_rpy, twist_derivative
 
 # Lines in the object frame: point and direction. The edges of a box, roughly.
 P_OL = np.array([[0.0, -0.1, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.05],
                  [-0.1, 0.0, 0.0], [0.05, 0.05, 0.1]])
 U_OL = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.2, 0.0],
                  [0.1, -1.0, 0.3], [0.3, 0.4, -1.0]])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-TWISTS = list(np.eye(6)) + [np.random.default_rng(0).normal(size=6)]
-H = 1e-6
-
-
-def _moved(X_CO, v_c, dt):
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_CO
 
 
 def _wrapped(d, index, period):
@@ -62,8 +42,9 @@ def test_line_interaction_matrix_finite_differences():
     for X_CO in POSES:
         fs = line_features(X_CO, P_OL, U_OL)
         for v_c in TWISTS:
-            d = _wrapped(_lines(_moved(X_CO, v_c, H)) - _lines(_moved(X_CO, v_c, -H)), 1, 2)
-            npt.assert_allclose(d / (2 * H), fs.L @ v_c, rtol=1e-6, atol=1e-7)
+            d = twist_derivative(_lines, X_CO, v_c,
+                                 difference=lambda a, b: _wrapped(a - b, 1, 2))
+            npt.assert_allclose(d, fs.L @ v_c, rtol=1e-6, atol=1e-7)
 
 
 def test_image_line_contains_the_projected_points():
@@ -100,14 +81,14 @@ def test_orientation_and_rotation_about_optical_axis():
     npt.assert_allclose(_wrapped(r - s, 1, 2)[1::2], np.pi * np.sign(_wrapped(r - s, 1, 2)
                                                                       [1::2]), atol=1e-14)
     # ω_z: θ̇ = −ω_z, ρ̇ = 0, exactly, for any rotation.
-    d = _wrapped(_lines(_moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 0.7)) - _lines(POSES[0]),
+    d = _wrapped(_lines(moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 0.7)) - _lines(POSES[0]),
                  1, 2)
     npt.assert_allclose(d[0::2], 0.0, atol=1e-13)
     npt.assert_allclose(d[1::2], -0.7, atol=1e-13)
 
 
 def test_line_features_wrap_batch_and_degenerate():
-    X_CdO = _moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 3.0)
+    X_CdO = moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 3.0)
     fs = line_features(POSES[0], P_OL, U_OL, X_CdO)
     npt.assert_allclose(fs.error[1::2], 3.0, atol=1e-12)
     fb = line_features(np.stack(POSES), P_OL, U_OL, X_CdO)
@@ -153,9 +134,9 @@ def test_segment_interaction_matrix_finite_differences():
         fs = segment_features(X_CO, P_OA, P_OB)
         assert fs.L.shape == (20, 6)
         for v_c in TWISTS:
-            d = _wrapped(_segments(_moved(X_CO, v_c, H)) - _segments(_moved(X_CO, v_c, -H)),
-                         3, 4)
-            npt.assert_allclose(d / (2 * H), fs.L @ v_c, rtol=1e-6, atol=1e-7)
+            d = twist_derivative(_segments, X_CO, v_c,
+                                 difference=lambda a, b: _wrapped(a - b, 3, 4))
+            npt.assert_allclose(d, fs.L @ v_c, rtol=1e-6, atol=1e-7)
 
 
 def test_segment_values_and_properties():
@@ -164,12 +145,12 @@ def test_segment_values_and_properties():
                         atol=1e-15)
     # ω_z turns α by −ω_z t and keeps the length.
     s0 = _segments(POSES[1])
-    d = _wrapped(_segments(_moved(POSES[1], [0, 0, 0, 0, 0, 1.0], 0.5)) - s0, 3, 4)
+    d = _wrapped(_segments(moved(POSES[1], [0, 0, 0, 0, 0, 1.0], 0.5)) - s0, 3, 4)
     npt.assert_allclose(d[2::4], 0.0, atol=1e-13)
     npt.assert_allclose(d[3::4], -0.5, atol=1e-13)
     # Wrap-around of α in the error.
     fs = segment_features(POSES[1], P_OA, P_OB,
-                          _moved(POSES[1], [0, 0, 0, 0, 0, 1.0], -3.0))
+                          moved(POSES[1], [0, 0, 0, 0, 0, 1.0], -3.0))
     npt.assert_allclose(fs.error[3::4], -3.0, atol=1e-12)
 
 
@@ -180,7 +161,7 @@ def test_segment_bad_input():
         segment_interaction_matrix([0.1, 0.1, 0.2, 0.1], [1.0, -1.0])
     with pytest.raises(ValueError, match="4N"):
         segment_from_endpoints([0.1, 0.1, 0.2])
-    behind = _pose([0, 0, 0], [0, 0, -1.0])
+    behind = pose_from_rpy([0, 0, 0], [0, 0, -1.0])
     with pytest.raises(ValueError, match="behind"):
         segment_features(behind, P_OA, P_OB)
     lost = segment_features(np.stack([POSES[0], behind]), P_OA, P_OB, invalid="nan")

@@ -3,7 +3,6 @@
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.moments import (
     moment_features,
@@ -12,33 +11,12 @@ from drake_vs.features.moments import (
     wrap_orientation,
 )
 from drake_vs.features.points import project_points
-from reference_math import expm_taylor, twist_matrix
+from fixtures_geometry import POSES, SQUARE, TWISTS
+from reference_math import H, moved, pose_from_rpy
 
 # A planar, non-convex, anisotropic pentagon in the plane z = 0 of O.
 P_OV = np.array([[-0.12, -0.08, 0.0], [0.15, -0.05, 0.0], [0.1, 0.09, 0.0],
                  [0.0, 0.02, 0.0], [-0.1, 0.1, 0.0]])
-SQUARE = np.array([[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0],
-                   [-0.1, 0.1, 0.0]])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-TWISTS = list(np.eye(6)) + [np.random.default_rng(0).normal(size=6)]
-H = 1e-6
-
-
-def _moved(X_CO, v_c, dt):
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_CO
 
 
 def _f(X_CO, p=P_OV):
@@ -74,7 +52,7 @@ def test_interaction_matrix_finite_differences():
         fs, defined = moment_features(X_CO, P_OV)
         assert defined and fs.L.shape == (4, 6)
         for v_c in TWISTS:
-            d = _f(_moved(X_CO, v_c, H)) - _f(_moved(X_CO, v_c, -H))
+            d = _f(moved(X_CO, v_c, H)) - _f(moved(X_CO, v_c, -H))
             d[3] = wrap_orientation(d[3])
             npt.assert_allclose(d / (2 * H), fs.L @ v_c, rtol=1e-6, atol=1e-8)
 
@@ -104,7 +82,7 @@ def test_matches_the_planar_moment_formulas_of_ref_21():
 
 def test_rotation_about_the_optical_axis():
     f0 = _f(POSES[1])
-    f1 = _f(_moved(POSES[1], [0, 0, 0, 0, 0, 1.0], 0.6))
+    f1 = _f(moved(POSES[1], [0, 0, 0, 0, 0, 1.0], 0.6))
     npt.assert_allclose(f1[2], f0[2], rtol=1e-13)  # The area is unchanged,
     npt.assert_allclose(np.hypot(*f1[:2]), np.hypot(*f0[:2]), rtol=1e-13)
     npt.assert_allclose(wrap_orientation(f1[3] - f0[3]), -0.6, atol=1e-13)  # α̇ = −ω_z.
@@ -114,7 +92,7 @@ def test_rotation_about_the_optical_axis():
 
 def test_isotropic_shape_flags_alpha():
     with np.errstate(all="raise"):
-        fs, defined = moment_features(_pose([0, 0, 0.3], [0, 0, 1.0]), SQUARE)
+        fs, defined = moment_features(pose_from_rpy([0, 0, 0.3], [0, 0, 1.0]), SQUARE)
     assert not defined
     assert fs.s[3] == 0.0 and np.all(np.isfinite(fs.L))
     npt.assert_array_equal(fs.L[3], [0, 0, 0, 0, 0, -1])
@@ -123,10 +101,10 @@ def test_isotropic_shape_flags_alpha():
 
 
 def test_wrap_batch_and_bad_input():
-    X_CdO = _moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 1.4)
+    X_CdO = moved(POSES[0], [0, 0, 0, 0, 0, 1.0], 1.4)
     fs, defined = moment_features(POSES[0], P_OV, X_CdO)
     npt.assert_allclose(fs.error[3], 1.4, atol=1e-12)
-    behind = _pose([0, 0, 0], [0, 0, -1.0])
+    behind = pose_from_rpy([0, 0, 0], [0, 0, -1.0])
     fb, db = moment_features(np.stack([POSES[0], behind]), P_OV, X_CdO, invalid="nan")
     npt.assert_allclose(fb.s[0], fs.s, atol=1e-15)
     npt.assert_allclose(fb.L[0], fs.L, atol=1e-15)

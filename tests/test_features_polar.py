@@ -3,7 +3,6 @@
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.features.polar import (
@@ -14,31 +13,8 @@ from drake_vs.features.polar import (
     polar_to_cartesian,
     wrap_angle,
 )
-from reference_math import expm_taylor, twist_matrix
-
-P_OP = np.array([
-    [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0],
-    [0.03, -0.05, 0.08], [-0.06, 0.02, -0.04],
-])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-
-
-def _moved(X_CO, v_c, dt):
-    """X_CO after the camera moves with body twist v_c for dt (exact exponential)."""
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_CO
+from fixtures_geometry import P_OP, POSES
+from reference_math import moved, pose_from_rpy, twist_derivative
 
 
 def _gamma(X_CO):
@@ -57,7 +33,6 @@ def test_round_trip_and_range():
 
 
 def test_interaction_matrix_finite_differences():
-    h = 1e-6
     rng = np.random.default_rng(1)
     for X_CO in POSES:
         s, Z = project_points(X_CO, P_OP)
@@ -65,8 +40,8 @@ def test_interaction_matrix_finite_differences():
         assert defined.all()
         L = polar_interaction_matrix(gamma, Z)
         for v_c in list(np.eye(6)) + [rng.normal(size=6)]:
-            d = polar_error(_gamma(_moved(X_CO, v_c, h)), _gamma(_moved(X_CO, v_c, -h)))
-            npt.assert_allclose(d / (2 * h), L @ v_c, rtol=1e-6, atol=1e-7)
+            d = twist_derivative(_gamma, X_CO, v_c, difference=polar_error)
+            npt.assert_allclose(d, L @ v_c, rtol=1e-6, atol=1e-7)
 
 
 def test_matches_chain_rule_through_cartesian_rows():
@@ -88,7 +63,7 @@ def test_rotation_about_optical_axis_changes_theta_only():
     # ω_z = 1: θ̇ = −1 for every point, ρ̇ = 0 (the decoupling of 34.2.6).
     X_CO = POSES[0]
     w = np.array([0, 0, 0, 0, 0, 1.0])
-    g0, g1 = _gamma(X_CO), _gamma(_moved(X_CO, w, 0.3))
+    g0, g1 = _gamma(X_CO), _gamma(moved(X_CO, w, 0.3))
     d = polar_error(g1, g0)
     npt.assert_allclose(d[0::2], 0.0, atol=1e-12)
     npt.assert_allclose(d[1::2], -0.3, atol=1e-12)
@@ -107,7 +82,7 @@ def test_principal_point_is_flagged_not_nan():
     assert np.all(np.isfinite(L))
     npt.assert_array_equal(L[1], [0, 0, 0, 0, 0, -1])
     # A target point on the optical axis: features flag it.
-    X_CO = _pose([0, 0, 0], [0.1, 0.1, 1.0])
+    X_CO = pose_from_rpy([0, 0, 0], [0.1, 0.1, 1.0])
     (fs, defined) = polar_features(X_CO, P_OP, X_CO)
     npt.assert_array_equal(defined, [False, True, True, True, True, True])
     assert np.all(np.isfinite(fs.L))
@@ -122,7 +97,7 @@ def test_wrap_around_of_the_error():
     npt.assert_allclose(polar_error(gamma, gamma_star), [0.0, 0.1], atol=1e-14)
     # polar_features: a ~180° turn about the optical axis; the error is wrapped.
     X_CO = POSES[0]
-    X_CdO = _moved(X_CO, [0, 0, 0, 0, 0, 1.0], 3.0)
+    X_CdO = moved(X_CO, [0, 0, 0, 0, 0, 1.0], 3.0)
     fs, defined = polar_features(X_CO, P_OP, X_CdO)
     assert defined.all()
     npt.assert_allclose(fs.error[1::2], 3.0, atol=1e-12)
@@ -150,11 +125,11 @@ def test_bad_input():
     with pytest.raises(ValueError, match="points"):
         polar_interaction_matrix([1.0, 0.0, 1.0, 0.0], [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="behind"):
-        polar_features(_pose([0, 0, 0], [0, 0, -1.0]), P_OP)
+        polar_features(pose_from_rpy([0, 0, 0], [0, 0, -1.0]), P_OP)
 
 
 def test_invalid_nan_reports_lost_features():
-    X = np.stack([POSES[0], _pose([0, 0, 0], [0, 0, -1.0])])
+    X = np.stack([POSES[0], pose_from_rpy([0, 0, 0], [0, 0, -1.0])])
     fs, _ = polar_features(X, P_OP, POSES[0], invalid="nan")
     assert np.all(np.isfinite(fs.s[0])) and np.all(np.isnan(fs.s[1]))
     npt.assert_array_equal(fs.L[1], 0.0)

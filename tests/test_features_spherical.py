@@ -4,7 +4,6 @@ camera model x = X/(Z + ξR) (34.2.8), with their interaction matrices."""
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.features.spherical import (
@@ -17,39 +16,12 @@ from drake_vs.features.spherical import (
     unified_interaction_matrix,
     unified_lift,
 )
-from reference_math import expm_taylor, twist_matrix
+from fixtures_geometry import P_OP, POSES, TWISTS
+from reference_math import moved, pose_from_rpy, twist_derivative
 
-P_OP = np.array([
-    [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0],
-    [0.03, -0.05, 0.08], [-0.06, 0.02, -0.04],
-])
 # Wide-angle points: one ends up behind the image plane (Z < 0), yet a mirror sees it.
 P_WIDE = np.array([[1.0, 0.2, -0.1], [-0.8, 0.9, 0.3], [0.1, -0.2, 1.0],
                    [0.3, -1.5, -0.2]])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-TWISTS = list(np.eye(6)) + [np.random.default_rng(0).normal(size=6)]
-H = 1e-6
-
-
-def _moved(X_CO, v_c, dt):
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_CO
-
-
-def _fd(f, X_CO, v_c):
-    return (f(_moved(X_CO, v_c, H)) - f(_moved(X_CO, v_c, -H))) / (2 * H)
 
 
 def test_sphere_interaction_matrix_finite_differences():
@@ -58,7 +30,7 @@ def test_sphere_interaction_matrix_finite_differences():
         L = sphere_interaction_matrix(s, R)
         assert L.shape == (18, 6)
         for v_c in TWISTS:
-            d = _fd(lambda X: project_to_sphere(X, P_OP)[0], X_CO, v_c)
+            d = twist_derivative(lambda X: project_to_sphere(X, P_OP)[0], X_CO, v_c)
             npt.assert_allclose(d, L @ v_c, rtol=1e-6, atol=1e-7)
 
 
@@ -72,7 +44,7 @@ def test_sphere_redundancy_and_rotation_invariance():
     assert all(np.linalg.matrix_rank(Li) == 2 for Li in L)
     # Pure rotation: the Gram matrix of the x_s (the shape on the sphere) is fixed.
     for w in [[0, 0, 0, 1, 0, 0], [0, 0, 0, 0.3, -0.7, 1.1]]:
-        s1, _ = project_to_sphere(_moved(POSES[1], w, 0.4), P_OP)
+        s1, _ = project_to_sphere(moved(POSES[1], w, 0.4), P_OP)
         g0, g1 = xs @ xs.T, s1.reshape(-1, 3) @ s1.reshape(-1, 3).T
         npt.assert_allclose(g1, g0, atol=1e-13)
     # ... and the ω columns of L preserve every x_si · x_sj to first order.
@@ -101,19 +73,19 @@ def test_unified_xi_zero_is_the_pinhole():
 
 @pytest.mark.parametrize("xi", [0.3, 0.8, 1.0])
 def test_unified_interaction_matrix_finite_differences(xi):
-    for X_CO, p in [(POSES[0], P_OP), (POSES[2], P_OP), (_pose([0.2, 0, 0.1],
-                                                                 [0, 0, 0.2]), P_WIDE)]:
+    for X_CO, p in [(POSES[0], P_OP), (POSES[2], P_OP),
+                    (pose_from_rpy([0.2, 0, 0.1], [0, 0, 0.2]), P_WIDE)]:
         s, R, visible = project_unified(X_CO, p, xi)
         assert visible.all()
         L = unified_interaction_matrix(s, R, xi)
         for v_c in TWISTS:
-            d = _fd(lambda X: project_unified(X, p, xi)[0], X_CO, v_c)
+            d = twist_derivative(lambda X: project_unified(X, p, xi)[0], X_CO, v_c)
             npt.assert_allclose(d, L @ v_c, rtol=1e-6, atol=2e-7)
 
 
 @pytest.mark.parametrize("xi", [0.0, 0.5, 1.0])
 def test_unified_lift_inverts_the_projection(xi):
-    X_CO = _pose([0.2, 0, 0.1], [0, 0, 0.2])
+    X_CO = pose_from_rpy([0.2, 0, 0.1], [0, 0, 0.2])
     p = P_WIDE if xi > 0.5 else P_OP + [0, 0, 0.5]
     s, _, visible = project_unified(X_CO, p, xi)
     assert visible.all()

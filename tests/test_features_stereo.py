@@ -3,7 +3,6 @@
 import numpy as np
 import numpy.testing as npt
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.features.stereo import (
@@ -13,34 +12,11 @@ from drake_vs.features.stereo import (
     stereo_twist_transform,
 )
 from drake_vs.spatial import inverse_pose
-from reference_math import expm_taylor, twist_matrix
-
-P_OP = np.array([
-    [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0],
-    [0.03, -0.05, 0.08], [-0.06, 0.02, -0.04],
-])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
+from fixtures_geometry import P_OP, POSES, TWISTS
+from reference_math import pose_from_rpy, twist_derivative
 
 # Right camera 12 cm to the right, verged 8° towards the left one, slightly tilted.
-X_LR = _pose([0.02, -0.14, 0.03], [0.12, 0.005, 0.01])
-POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
-]
-TWISTS = list(np.eye(6)) + [np.random.default_rng(0).normal(size=6)]
-
-
-def _moved(X_LO, v_c, dt):
-    """The rig moves with the left camera's body twist v_c for dt."""
-    return expm_taylor(twist_matrix(v_c) * -dt) @ X_LO
+X_LR = pose_from_rpy([0.02, -0.14, 0.03], [0.12, 0.005, 0.01])
 
 
 def test_projection_is_both_cameras():
@@ -55,14 +31,13 @@ def test_projection_is_both_cameras():
 
 
 def test_interaction_matrix_finite_differences():
-    h = 1e-6
     for X_LO in POSES:
         fs = stereo_point_features(X_LO, P_OP, X_LR)
         assert fs.L.shape == (24, 6)
         for v_c in TWISTS:
-            d = (project_stereo(_moved(X_LO, v_c, h), P_OP, X_LR)[0]
-                 - project_stereo(_moved(X_LO, v_c, -h), P_OP, X_LR)[0])
-            npt.assert_allclose(d / (2 * h), fs.L @ v_c, rtol=1e-6, atol=1e-7)
+            # The rig moves with the left camera's body twist.
+            d = twist_derivative(lambda X: project_stereo(X, P_OP, X_LR)[0], X_LO, v_c)
+            npt.assert_allclose(d, fs.L @ v_c, rtol=1e-6, atol=1e-7)
 
 
 def test_left_rows_are_the_point_rows_and_right_rows_use_V():
@@ -104,7 +79,7 @@ def test_batch_desired_and_bad_input():
         npt.assert_allclose(fs.L[i], one.L, atol=1e-15)
     npt.assert_allclose(fs.error[0], 0.0, atol=0)
     # Behind the right camera only: strongly verged right camera, point at its side.
-    X_LR_side = _pose([0.0, -np.pi / 2, 0.0], [1.0, 0.0, 0.0])
+    X_LR_side = pose_from_rpy([0.0, -np.pi / 2, 0.0], [1.0, 0.0, 0.0])
     p = np.array([[1.5, 0.0, 1.0]])
     assert project_stereo(np.eye(4), p, X_LR_side)[2][0] < 0
     with pytest.raises(ValueError, match="behind"):

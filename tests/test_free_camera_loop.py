@@ -12,11 +12,11 @@ import pytest
 from conftest import DIAGRAMS, REPO
 from drake_vs.diagrams.free_camera import load_scenario, simulate
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
+from fixtures_geometry import GAIN, SQUARE
+from reference_math import L_points
 
 TWIST = ["vx", "vy", "vz", "wx", "wy", "wz"]
 POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
-GAIN = 0.5
 
 
 def _run(name, **changes):
@@ -24,15 +24,6 @@ def _run(name, **changes):
     for key, value in changes.items():
         setattr(scenario, key, value)
     return simulate(scenario)
-
-
-def _L_points(s, Z):
-    """Eq. 34.12, written out independently of the library."""
-    rows = []
-    for (x, y), z in zip(s.reshape(-1, 2), Z):
-        rows.append([-1 / z, 0, x / z, x * y, -(1 + x * x), y])
-        rows.append([0, -1 / z, y / z, 1 + y * y, -x * y, -x])
-    return np.array(rows)
 
 
 def _desired_points():
@@ -72,11 +63,11 @@ def test_tutorial_other_modes_apply_their_law_each_row(mode):
     trace, summary = _run("free_camera_tutorial.yaml", interaction=mode)
     assert summary["status"] == "converged"
     s_star, Z_star = _desired_points()
-    L_star = _L_points(s_star, Z_star)
+    L_star = L_points(s_star, Z_star)
     for row in range(0, len(trace), 25):
         s = trace[[f"s{i}" for i in range(8)]][row]
         Z = trace[[f"Z{i}" for i in range(4)]][row]
-        L = L_star if mode == "desired" else 0.5 * (_L_points(s, Z) + L_star)
+        L = L_star if mode == "desired" else 0.5 * (L_points(s, Z) + L_star)
         v = -GAIN * np.linalg.pinv(L, rcond=1e-6) @ (s - s_star)
         np.testing.assert_allclose(trace[TWIST][row], v, rtol=0, atol=1e-12)
 

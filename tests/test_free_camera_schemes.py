@@ -140,3 +140,15 @@ def test_polar_features_make_a_90_deg_turn_a_pure_rotation(mode):
     v = trace[["vx", "vy", "vz", "wx", "wy"]]
     assert np.abs(v).max() < 1e-12
     assert np.abs(trace["wz"]).max() > 0.1
+
+
+def test_hybrid_25d_from_the_homography_matches_ground_truth():
+    # ᶜ*R_c and ρ_Z from the homography of the exact image points are the true
+    # ones: the same features, row for row, while the camera is far from the goal.
+    # Near it (‖t‖/d* → 0) the decomposition's rotation carries ~1e-5 rad of
+    # round-off, which slows the last decade (879 steps to 1e-6 instead of 684).
+    truth, _ = _run("free_camera_hybrid_25d.yaml")
+    measured, summary = _run("free_camera_hybrid_25d_homography.yaml")
+    assert summary["status"] == "converged"
+    columns = [f"s{i}" for i in range(6)]
+    np.testing.assert_allclose(measured[columns][:300], truth[columns][:300], atol=1e-7)

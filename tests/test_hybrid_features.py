@@ -15,37 +15,21 @@ from drake_vs.features.hybrid import (
     hybrid_tc_xg_velocity,
 )
 from drake_vs.features.points import project_points
-from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+from drake_vs.spatial import homogeneous, rotation_from_theta_u
+from fixtures_geometry import (
+    GAIN,
+    PERIOD,
+    SQUARE,
+    X_CO_INITIAL,
+    X_CdO,
+    fd_jacobian,
+    rot_z,
+    simulate_free_camera,
+)
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
 CENTER = np.zeros(3)
-# The ViSP tutorial poses (diagrams/free_camera_tutorial.yaml): θu = (10°, −10°, 50°).
-X_CO_INITIAL = homogeneous(
-    rotation_from_theta_u(np.radians([10.0, -10.0, 50.0])), [0.15, -0.1, 1.0])
-X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
 X_CdO_TILTED = homogeneous(rotation_from_theta_u([0.2, 0.3, -0.4]), [0.05, 0.02, 0.75])
-PERIOD = 0.04
-GAIN = 0.5
 OFF_CENTRE = np.array([0.03, -0.02, 0.01])
-
-
-def _simulate(law, X_CO, steps, period=PERIOD):
-    """Free camera: X_WC ← X_WC · exp(v_c Δt); returns the X_CO of each step."""
-    X_WO, X_WC, poses = X_CO, np.eye(4), []
-    for _ in range(steps):
-        X_CO = inverse_pose(X_WC) @ X_WO
-        poses.append(X_CO)
-        X_WC = X_WC @ se3_exp(law(X_CO), period)
-    return np.array(poses)
-
-
-def _fd_jacobian(feature, X_CO, h=1e-6):
-    cols = []
-    for v_c in np.eye(6):
-        plus = feature(inverse_pose(se3_exp(v_c, h)) @ X_CO).s
-        minus = feature(inverse_pose(se3_exp(v_c, -h)) @ X_CO).s
-        cols.append((plus - minus) / (2 * h))
-    return np.stack(cols, axis=-1)
 
 
 def _max_off_line(path):
@@ -71,7 +55,7 @@ FEATURES = [hybrid_25d_feature, hybrid_tc_xg_feature]
 @pytest.mark.parametrize("X_CdO_case", [X_CdO, X_CdO_TILTED])
 @pytest.mark.parametrize("point", [CENTER, OFF_CENTRE])
 def test_interaction_matrix_finite_differences(feature, X_CdO_case, point):
-    J = _fd_jacobian(lambda X: feature(X, X_CdO_case, point), X_CO_INITIAL)
+    J = fd_jacobian(lambda X: feature(X, X_CdO_case, point).s, X_CO_INITIAL)
     f = feature(X_CO_INITIAL, X_CdO_case, point)
     assert f.L.shape == (6, 6)
     npt.assert_allclose(f.L, J, atol=1e-7)
@@ -157,7 +141,7 @@ def test_batched_poses():
 
 def _25d_errors(period, steps):
     law = lambda X: hybrid_25d_velocity(hybrid_25d_feature(X, X_CdO, CENTER), GAIN)
-    poses = _simulate(law, X_CO_INITIAL, steps, period)
+    poses, _ = simulate_free_camera(law, X_CO_INITIAL, steps, period)
     return hybrid_25d_feature(poses, X_CdO, CENTER).error
 
 
@@ -181,7 +165,7 @@ def test_25d_loop_straight_image_line_and_exponential_decay():
 
 def test_tc_xg_loop_straight_camera_path_and_straight_image_line():
     law = lambda X: hybrid_tc_xg_velocity(hybrid_tc_xg_feature(X, X_CdO, CENTER), GAIN)
-    poses = _simulate(law, X_CO_INITIAL, 500)
+    poses, _ = simulate_free_camera(law, X_CO_INITIAL, 500)
     e = hybrid_tc_xg_feature(poses, X_CdO, CENTER).error
     assert np.abs(e[-1]).max() < 1e-4
     # The camera origin in C* (a fixed frame: the target does not move).
@@ -198,9 +182,9 @@ def test_tc_xg_loop_straight_camera_path_and_straight_image_line():
 
 
 def test_25d_pure_rotation_of_160_degrees_about_the_optical_axis():
-    X_start = homogeneous(rotation_from_theta_u([0, 0, np.radians(160)]), [0, 0, 0]) @ X_CdO
+    X_start = rot_z(160) @ X_CdO
     law = lambda X: hybrid_25d_velocity(hybrid_25d_feature(X, X_CdO, CENTER), GAIN)
-    poses = _simulate(law, X_start, 700)
+    poses, _ = simulate_free_camera(law, X_start, 700)
     _, Z = project_points(poses, SQUARE)
     s, _ = project_points(poses[-1], SQUARE)
     npt.assert_allclose(s, project_points(X_CdO, SQUARE)[0], atol=1e-6)

@@ -18,19 +18,19 @@ from drake_vs.control.partitioned import (
     wrap_angle,
 )
 from drake_vs.features.points import point_interaction_matrix, project_points
-from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+from drake_vs.spatial import homogeneous
+from fixtures_geometry import (
+    GAIN,
+    PERIOD,
+    SQUARE,
+    X_CO_INITIAL,
+    X_CdO,
+    fd_jacobian,
+    rot_z,
+    simulate_free_camera,
+)
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
-X_CO_INITIAL = homogeneous(
-    rotation_from_theta_u(np.radians([10.0, -10.0, 50.0])), [0.15, -0.1, 1.0])
-X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
-PERIOD = 0.04
-GAIN = 0.5
 S_STAR, Z_STAR = project_points(X_CdO, SQUARE)
-
-
-def _rot_z(deg):
-    return homogeneous(rotation_from_theta_u([0, 0, np.radians(deg)]), [0, 0, 0])
 
 
 def _law(gain_vz=GAIN, gain_wz=GAIN):
@@ -41,40 +41,22 @@ def _law(gain_vz=GAIN, gain_wz=GAIN):
     return law
 
 
-def _simulate(law, X_CO, steps):
-    X_WO, X_WC, poses, twists = X_CO, np.eye(4), [], []
-    for _ in range(steps):
-        X_CO = inverse_pose(X_WC) @ X_WO
-        v_c = law(X_CO)
-        poses.append(X_CO)
-        twists.append(v_c)
-        X_WC = X_WC @ se3_exp(v_c, PERIOD)
-    return np.array(poses), np.array(twists)
-
-
-def _fd(scalar_of_pose, X_CO, h=1e-6):
-    return np.array([
-        (scalar_of_pose(inverse_pose(se3_exp(v, h)) @ X_CO)
-         - scalar_of_pose(inverse_pose(se3_exp(v, -h)) @ X_CO)) / (2 * h)
-        for v in np.eye(6)])
-
-
-@pytest.mark.parametrize("X_CO", [X_CO_INITIAL, _rot_z(160) @ X_CdO])
+@pytest.mark.parametrize("X_CO", [X_CO_INITIAL, rot_z(160) @ X_CdO])
 @pytest.mark.parametrize("pair", [(0, 2), (1, 0), (3, 1)])
 def test_alpha_interaction_finite_differences(X_CO, pair):
     s, Z = project_points(X_CO, SQUARE)
     L_alpha = segment_angle_interaction(s, point_interaction_matrix(s, Z), pair)
-    J = _fd(lambda X: segment_angle(project_points(X, SQUARE)[0], pair), X_CO)
+    J = fd_jacobian(lambda X: segment_angle(project_points(X, SQUARE)[0], pair), X_CO)
     npt.assert_allclose(L_alpha, J, atol=1e-8)
     # The image turns by −ω_z whatever the points: α̇ = −ω_z + (other dof).
     assert L_alpha[5] == pytest.approx(-1.0, abs=1e-14)
 
 
-@pytest.mark.parametrize("X_CO", [X_CO_INITIAL, _rot_z(160) @ X_CdO])
+@pytest.mark.parametrize("X_CO", [X_CO_INITIAL, rot_z(160) @ X_CdO])
 def test_sigma_interaction_finite_differences(X_CO):
     s, Z = project_points(X_CO, SQUARE)
     L_sigma = polygon_sigma_interaction(s, point_interaction_matrix(s, Z))
-    J = _fd(lambda X: polygon_sigma(project_points(X, SQUARE)[0]), X_CO)
+    J = fd_jacobian(lambda X: polygon_sigma(project_points(X, SQUARE)[0]), X_CO)
     npt.assert_allclose(L_sigma, J, atol=1e-8)
     assert abs(L_sigma[5]) < 1e-14  # The area ignores ω_z.
     assert L_sigma[2] > 0  # Moving forward enlarges the image.
@@ -130,8 +112,8 @@ def test_decoupled_optic_axis_motion(gains):
     # Start 1 m away rotated 30° about the optical axis (goal 0.75 m): by symmetry
     # v_xy = 0, and α, σ then follow their own laws, each blind to the other gain.
     gain_vz, gain_wz = gains
-    poses, twists = _simulate(_law(gain_vz, gain_wz), _rot_z(30) @ homogeneous(
-        np.eye(3), [0, 0, 1.0]), 300)
+    X_start = rot_z(30) @ homogeneous(np.eye(3), [0, 0, 1.0])
+    poses, twists = simulate_free_camera(_law(gain_vz, gain_wz), X_start, 300)
     assert np.abs(twists[:, list(XY_COLUMNS)]).max() < 1e-8
     s = project_points(poses, SQUARE)[0]
     k = np.arange(len(poses))
@@ -150,14 +132,14 @@ def test_decoupled_optic_axis_motion(gains):
 
 
 def test_converges_from_the_tutorial_pose():
-    poses, _ = _simulate(_law(), X_CO_INITIAL, 600)
+    poses, _ = simulate_free_camera(_law(), X_CO_INITIAL, 600)
     s, Z = project_points(poses, SQUARE)
     assert np.linalg.norm(s[-1] - S_STAR) < 1e-4  # measured 5.5e-6
     assert Z.min() > 0.5
 
 
 def test_rotation_of_160_degrees_about_the_optical_axis():
-    poses, twists = _simulate(_law(), _rot_z(160) @ X_CdO, 700)
+    poses, twists = simulate_free_camera(_law(), rot_z(160) @ X_CdO, 700)
     s, Z = project_points(poses, SQUARE)
     error = np.linalg.norm(s - S_STAR, axis=1)
     assert error[-1] < 1e-4  # measured: below 1e-4 from step 557 on

@@ -2,30 +2,18 @@
 
 import numpy as np
 import numpy.testing as npt
-from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.spatial import inverse_pose, se3_exp
+from fixtures_geometry import P_OP
+from fixtures_geometry import POSES as FEATURE_POSES
+from reference_math import pose_from_rpy
 
-# A square target with two off-plane points, in the object frame O.
-P_OP = np.array([
-    [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0],
-    [0.03, -0.05, 0.08], [-0.06, 0.02, -0.04],
-])
-
-
-def _pose(rpy, p):
-    X = np.eye(4)
-    X[:3, :3] = RotationMatrix(RollPitchYaw(rpy)).matrix()
-    X[:3, 3] = p
-    return X
-
-
+# The feature tests' poses, and one facing the target square on.
 POSES = [
-    _pose([0.1, -0.2, 0.3], [0.05, -0.02, 0.8]),
-    _pose([-0.4, 0.25, 1.2], [-0.1, 0.12, 1.3]),
-    _pose([0.0, 0.0, 0.0], [0.0, 0.0, 0.5]),
-    _pose([2.9, 0.1, -0.5], [0.2, 0.1, 1.0]),
+    *FEATURE_POSES[:2],
+    pose_from_rpy([0.0, 0.0, 0.0], [0.0, 0.0, 0.5]),
+    FEATURE_POSES[2],
 ]
 
 
@@ -104,7 +92,7 @@ def test_point_interaction_matrix_shapes_and_broadcast():
 
 
 def test_points_behind_camera():
-    X_CO = _pose([0.0, 0.0, 0.0], [0.0, 0.0, -1.0])
+    X_CO = pose_from_rpy([0.0, 0.0, 0.0], [0.0, 0.0, -1.0])
     with np.errstate(all="raise"):
         s, Z = project_points(X_CO, P_OP)
     assert np.all(Z <= 0)

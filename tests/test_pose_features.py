@@ -13,7 +13,8 @@ from drake_vs.features.pose import (
     pose_feature_cstar_tc,
     pose_feature_cto,
 )
-from drake_vs.spatial import inverse_pose, se3_exp
+from fixtures_geometry import fd_jacobian
+from reference_math import theta_u
 
 
 def _pose_from_theta_u(tu, p):
@@ -34,26 +35,16 @@ X_CDO_LIST = [
 FEATURES = [pose_feature_cto, pose_feature_cstar_tc]
 
 
-def _theta_u_drake(R):
-    aa = RotationMatrix(R).ToAngleAxis()
-    return aa.angle() * aa.axis()
-
-
-def _fd_jacobian(feature, X_CO, X_CdO, h=1e-6):
-    cols = []
-    for v_c in np.eye(6):
-        plus = feature(inverse_pose(se3_exp(v_c, h)) @ X_CO, X_CdO).s
-        minus = feature(inverse_pose(se3_exp(v_c, -h)) @ X_CO, X_CdO).s
-        cols.append((plus - minus) / (2 * h))
-    return np.stack(cols, axis=-1)
+def _fd_and_L(feature, desired):
+    """The feature's Jacobian by finite differences at X_CO, and its L."""
+    X_CdO = X_CDO_LIST[desired]
+    return fd_jacobian(lambda X: feature(X, X_CdO).s, X_CO), feature(X_CO, X_CdO).L
 
 
 @pytest.mark.parametrize("feature", FEATURES)
 @pytest.mark.parametrize("desired", range(len(X_CDO_LIST)))
 def test_translation_rows_finite_differences(feature, desired):
-    X_CdO = X_CDO_LIST[desired]
-    J = _fd_jacobian(feature, X_CO, X_CdO)
-    L = feature(X_CO, X_CdO).L
+    J, L = _fd_and_L(feature, desired)
     assert L.shape == (6, 6)
     npt.assert_allclose(J[:3], L[:3], atol=1e-6)
     # θu does not depend on the camera's translation.
@@ -66,9 +57,7 @@ def test_translation_rows_finite_differences(feature, desired):
 def test_rotation_rows_finite_differences(feature, desired):
     # The θu rows need I + θ/2 [u]× + … for θu of ᶜ*R_c (the sign printed in
     # 34.21 fails here); see test_spatial.py::test_theta_u_interaction_matrix_*.
-    X_CdO = X_CDO_LIST[desired]
-    J = _fd_jacobian(feature, X_CO, X_CdO)
-    L = feature(X_CO, X_CdO).L
+    J, L = _fd_and_L(feature, desired)
     npt.assert_allclose(J[3:], L[3:], atol=1e-6)
 
 
@@ -91,7 +80,7 @@ def test_feature_values(feature, desired):
     X_CdC = X_CdO @ np.linalg.inv(X_CO)
     f = feature(X_CO, X_CdO)
     # The θu error is θu of ᶜ*R_c (its desired value is 0).
-    npt.assert_allclose(f.error[3:], _theta_u_drake(X_CdC[:3, :3]), atol=1e-13)
+    npt.assert_allclose(f.error[3:], theta_u(X_CdC[:3, :3]), atol=1e-13)
     npt.assert_allclose(f.s_star[3:], 0.0, atol=0)
     if feature is pose_feature_cto:
         npt.assert_allclose(f.s[:3], X_CO[:3, 3], atol=0)
@@ -101,18 +90,23 @@ def test_feature_values(feature, desired):
     npt.assert_allclose(desired_camera_pose(X_CO, X_CdO), X_CdC, atol=1e-14)
 
 
+def _pseudo_inverse_law(feature, X_CdO, lam):
+    """v_c = −λ L⁺ e (34.5) of the feature at X_CO, its L of full rank."""
+    f = feature(X_CO, X_CdO)
+    L_pinv, rank, _ = pseudo_inverse(f.L)
+    assert rank == 6
+    return -lam * L_pinv @ f.error
+
+
 @pytest.mark.parametrize("desired", range(len(X_CDO_LIST)))
 def test_cto_closed_form_law(desired):
     # (34.23): v = −λ((ᶜ*t_o − ᶜt_o) + [ᶜt_o]× θu), ω = −λ θu.
     X_CdO = X_CDO_LIST[desired]
     lam = 0.7
-    f = pose_feature_cto(X_CO, X_CdO)
-    L_pinv, rank, _ = pseudo_inverse(f.L)
-    assert rank == 6
-    v_c = -lam * L_pinv @ f.error
+    v_c = _pseudo_inverse_law(pose_feature_cto, X_CdO, lam)
     t = X_CO[:3, 3]
     t_star = X_CdO[:3, 3]
-    tu = _theta_u_drake((X_CdO @ np.linalg.inv(X_CO))[:3, :3])
+    tu = theta_u((X_CdO @ np.linalg.inv(X_CO))[:3, :3])
     npt.assert_allclose(v_c[:3], -lam * ((t_star - t) + np.cross(t, tu)), atol=1e-12)
     npt.assert_allclose(v_c[3:], -lam * tu, atol=1e-12)
 
@@ -122,14 +116,11 @@ def test_cstar_tc_closed_form_law(desired):
     # (34.25): v = −λ ᶜ*R_cᵀ ᶜ*t_c, ω = −λ θu.
     X_CdO = X_CDO_LIST[desired]
     lam = 0.7
-    f = pose_feature_cstar_tc(X_CO, X_CdO)
-    L_pinv, rank, _ = pseudo_inverse(f.L)
-    assert rank == 6
-    v_c = -lam * L_pinv @ f.error
+    v_c = _pseudo_inverse_law(pose_feature_cstar_tc, X_CdO, lam)
     X_CdC = X_CdO @ np.linalg.inv(X_CO)
     R, t = X_CdC[:3, :3], X_CdC[:3, 3]
     npt.assert_allclose(v_c[:3], -lam * R.T @ t, atol=1e-12)
-    npt.assert_allclose(v_c[3:], -lam * _theta_u_drake(R), atol=1e-12)
+    npt.assert_allclose(v_c[3:], -lam * theta_u(R), atol=1e-12)
 
 
 def test_batched_poses():

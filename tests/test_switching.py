@@ -17,13 +17,10 @@ from drake_vs.control.switching import (
 )
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+from fixtures_geometry import GAIN, PERIOD, SQUARE, X_CdO, rot_z
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
-X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
 X_CdO_OFFSET = homogeneous(rotation_from_theta_u([0.1, -0.05, 0.0]), [0.03, -0.02, 0.6])
-PERIOD = 0.04
-GAIN = 0.5
-ROT_160 = homogeneous(rotation_from_theta_u([0, 0, np.radians(160)]), [0, 0, 0])
+ROT_160 = rot_z(160)
 # L_P at the start is θ²/2 = 3.90 (no translation error): γ_P above it lets IBVS
 # run first; its retreat along the optical axis pushes L_P past γ_P.
 GAMMA_P = 4.0

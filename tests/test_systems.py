@@ -25,7 +25,7 @@ from drake_vs.systems import (
     PoseFeatures,
     VisualServoController,
 )
-from reference_math import expm_taylor, twist_matrix
+from reference_math import L_points, expm_taylor, theta_u, twist_matrix
 
 # ------------------------------------------------------------------ helpers
 
@@ -36,25 +36,6 @@ def _twist_exp(twist, dt):
 
 def _pose(rpy, p):
     return RigidTransform(RollPitchYaw(rpy), np.asarray(p, float))
-
-
-def _theta_u(R):
-    """θu of a 3×3 rotation, from Drake's AngleAxis."""
-    aa = AngleAxis(RotationMatrix(np.asarray(R)).ToAngleAxis())
-    return aa.angle() * aa.axis()
-
-
-def _L_point(x, y, Z):
-    """The 2×6 interaction matrix of one image point, eq. 34.12."""
-    return np.array([
-        [-1.0 / Z, 0.0, x / Z, x * y, -(1.0 + x * x), y],
-        [0.0, -1.0 / Z, y / Z, 1.0 + y * y, -x * y, -x],
-    ])
-
-
-def _L_points(s, Z):
-    xy = np.asarray(s, float).reshape(-1, 2)
-    return np.vstack([_L_point(x, y, z) for (x, y), z in zip(xy, Z)])
 
 
 def _project(X_CO, p_OP):
@@ -406,10 +387,10 @@ def _estimator_context(estimator, s, Z):
 
 def _expected_L(mode):
     if mode == "current":
-        return _L_points(S_CUR, Z_CUR)
+        return L_points(S_CUR, Z_CUR)
     if mode == "desired":
-        return _L_points(S_STAR, Z_STAR)
-    return 0.5 * (_L_points(S_CUR, Z_CUR) + _L_points(S_STAR, Z_STAR))
+        return L_points(S_STAR, Z_STAR)
+    return 0.5 * (L_points(S_CUR, Z_CUR) + L_points(S_STAR, Z_STAR))
 
 
 def test_estimator_ports():
@@ -451,7 +432,7 @@ def test_estimator_desired_mode_ignores_inputs():
         mode="desired", desired_features=S_STAR, desired_depths=Z_STAR)
     context = _estimator_context(estimator, S_CUR * 3, Z_CUR * 2)
     npt.assert_allclose(_eval(estimator, context, "interaction_matrix").reshape(8, 6),
-                        _L_points(S_STAR, Z_STAR), rtol=1e-14, atol=1e-14)
+                        L_points(S_STAR, Z_STAR), rtol=1e-14, atol=1e-14)
 
 
 def test_estimator_one_point():
@@ -459,7 +440,7 @@ def test_estimator_one_point():
     estimator = InteractionMatrixEstimator(
         mode="current", desired_features=s_star, desired_depths=Z_star)
     context = _estimator_context(estimator, [0.3, 0.05], [1.5])
-    L = _L_point(0.3, 0.05, 1.5)
+    L = L_points([0.3, 0.05], [1.5])
     npt.assert_allclose(_eval(estimator, context, "interaction_matrix").reshape(2, 6), L,
                         rtol=0, atol=1e-15)
     npt.assert_allclose(_eval(estimator, context, "interaction_matrix_pinv").reshape(6, 2),
@@ -477,7 +458,7 @@ def test_estimator_rank_deficient():
     estimator = InteractionMatrixEstimator(
         mode="current", desired_features=S_STAR, desired_depths=Z_STAR)
     context = _estimator_context(estimator, s, Z)
-    L = _L_points(s, Z)
+    L = L_points(s, Z)
     assert np.linalg.matrix_rank(L) == 2
     assert _eval(estimator, context, "condition_number")[0] == math.inf
     npt.assert_array_equal(_eval(estimator, context, "rank"), [2.0])
@@ -541,7 +522,7 @@ def _pose_context(system, X_CO):
 
 def _expected_pose_features(feature, X_CO, X_CdO):
     X_CdC = X_CdO.multiply(X_CO.inverse())
-    tu = _theta_u(X_CdC.rotation().matrix())
+    tu = theta_u(X_CdC.rotation().matrix())
     if feature == "cto":
         return np.concatenate([X_CO.translation(), tu]), np.concatenate(
             [X_CdO.translation(), np.zeros(3)])

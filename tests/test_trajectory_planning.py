@@ -12,14 +12,9 @@ from drake_vs.control.trajectory import (
     tracking_velocity,
 )
 from drake_vs.features.points import point_interaction_matrix, project_points
-from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+from drake_vs.spatial import inverse_pose, se3_exp
+from fixtures_geometry import GAIN, PERIOD, SQUARE, X_CO_INITIAL, X_CdO
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
-X_CO_INITIAL = homogeneous(
-    rotation_from_theta_u(np.radians([10.0, -10.0, 50.0])), [0.15, -0.1, 1.0])
-X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
-PERIOD = 0.04
-GAIN = 0.5
 S0, _ = project_points(X_CO_INITIAL, SQUARE)
 S_FINAL, _ = project_points(X_CdO, SQUARE)
 
