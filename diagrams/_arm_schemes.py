@@ -5,7 +5,11 @@ SchemePorts, registered in ``ARM_SCHEMES``; arm_ibvs.build wires the rest."""
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_vs.diagrams._schemes import SchemePorts, add_hybrid_25d_from_homography
+from drake_vs.diagrams._schemes import (
+    SchemePorts,
+    add_hybrid_25d_from_homography,
+    feature_system_ports,
+)
 from drake_vs.scenes.arm import TARGET_POINTS_O
 from drake_vs.systems import InteractionMatrixEstimator, PoseEstimator, PoseFeatures
 
@@ -44,12 +48,7 @@ def _pbvs(feature):
         features = builder.AddNamedSystem(
             "pose_features", PoseFeatures(feature=feature, X_CdO=X_CdO))
         builder.Connect(estimator.GetOutputPort("X_CO"), features.GetInputPort("X_CO"))
-        return SchemePorts(
-            features=features.GetOutputPort("features"),
-            desired_features=features.GetOutputPort("desired_features"),
-            interaction_matrix_pinv=features.GetOutputPort("interaction_matrix_pinv"),
-            condition_number=features.GetOutputPort("condition_number"),
-            visibility=estimator.GetOutputPort("valid"))
+        return feature_system_ports(features, estimator.GetOutputPort("valid"))
     add.__doc__ = f"PBVS with the pose features {feature!r} (34.3), X_CO by PnP."
     return add
 

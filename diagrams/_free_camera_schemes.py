@@ -10,7 +10,11 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 import numpy as np
 
-from drake_vs.diagrams._schemes import SchemePorts, add_hybrid_25d_from_homography
+from drake_vs.diagrams._schemes import (
+    SchemePorts,
+    add_hybrid_25d_from_homography,
+    feature_system_ports,
+)
 from drake_vs.features.feature_set import FeatureSet
 from drake_vs.features.depth_scaled import depth_scaled_pixel_points
 from drake_vs.features.hybrid import hybrid_25d_feature, hybrid_tc_xg_feature
@@ -102,11 +106,7 @@ def add_features_from_pose(builder, projector, system, name):
     """Wires a FeaturesFromPose-like ``system`` on the projector's X_CO."""
     system = builder.AddNamedSystem(name, system)
     builder.Connect(projector.GetOutputPort("X_CO"), system.GetInputPort("X_CO"))
-    return SchemePorts(
-        features=system.GetOutputPort("features"),
-        desired_features=system.GetOutputPort("desired_features"),
-        interaction_matrix_pinv=system.GetOutputPort("interaction_matrix_pinv"),
-        condition_number=system.GetOutputPort("condition_number"))
+    return feature_system_ports(system)
 
 
 def _pbvs(feature):

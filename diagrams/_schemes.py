@@ -36,6 +36,17 @@ class SchemePorts:
     convergence_start_time: float = 0.0
 
 
+def feature_system_ports(system, visibility=None):
+    """SchemePorts of a system with the FeaturesFromPose outputs (features,
+    desired_features, interaction_matrix_pinv, condition_number)."""
+    return SchemePorts(
+        features=system.GetOutputPort("features"),
+        desired_features=system.GetOutputPort("desired_features"),
+        interaction_matrix_pinv=system.GetOutputPort("interaction_matrix_pinv"),
+        condition_number=system.GetOutputPort("condition_number"),
+        visibility=visibility)
+
+
 def add_controller(builder, scenario, scheme, visibility):
     """Returns ``scheme.controller``, or a VisualServoController (gain, period and
     stop_error from ``scenario``) added and wired to the scheme's ports, with
@@ -93,9 +104,4 @@ def add_hybrid_25d_from_homography(builder, *, features, visibility, s_star, Z_s
         num_features=6))
     for name in inputs:
         builder.Connect(homography.GetOutputPort(name), hybrid.GetInputPort(name))
-    return SchemePorts(
-        features=hybrid.GetOutputPort("features"),
-        desired_features=hybrid.GetOutputPort("desired_features"),
-        interaction_matrix_pinv=hybrid.GetOutputPort("interaction_matrix_pinv"),
-        condition_number=hybrid.GetOutputPort("condition_number"),
-        visibility=homography.GetOutputPort("valid"))
+    return feature_system_ports(hybrid, homography.GetOutputPort("valid"))
