@@ -24,6 +24,7 @@ from drake_vs.features.points import project_points
 from drake_vs.features.polar import polar_features
 from drake_vs.features.spherical import spherical_features
 from drake_vs.features.stereo import stereo_point_features
+from drake_vs.interaction.analytic import with_interaction_mode
 from drake_vs.control.trajectory import plan_feature_trajectory
 from drake_vs.systems import (
     FeaturesFromPose,
@@ -141,19 +142,6 @@ def add_hybrid_25d_homography(builder, scenario, r, projector):
         builder, features=projector.GetOutputPort("features"),
         visibility=projector.GetOutputPort("visibility"), s_star=s_star,
         Z_star=centre[2], n_star=r.X_CdO.rotation().matrix()[:, 2])
-
-
-def with_interaction_mode(function, mode, X_CdO):
-    """L̂ of ``mode`` for a pose-feature function: its L at the current pose
-    (``current``), at the desired pose (``desired``, constant) or their mean."""
-    if mode == "current":
-        return function
-    L_star = function(X_CdO).L
-
-    def estimated(X_CO):
-        f = function(X_CO)
-        return f._replace(L=L_star if mode == "desired" else 0.5 * (f.L + L_star))
-    return estimated
 
 
 def _first(result):

@@ -20,7 +20,8 @@ from pydrake.systems.primitives import ConstantValueSource
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.reporting.browser import find_chromium, meshcat_scene_report, screenshot_html
-from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer, frustum_corners
+from drake_vs.reporting.meshcat_geometry import frustum_corners, tube_mesh
+from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
 
 # Off-centre principal point and f_x ≠ f_y, so a swapped axis would show.
 CAMERA = PinholeCamera(width=320, height=240, focal_x=300.0, focal_y=280.0,
@@ -216,7 +217,8 @@ def test_recording_animates_the_frustum_in_a_browser(meshcat, tmp_path):
     if find_chromium() is None:
         pytest.skip("headless Chromium not found: apt-get install -y chromium to run this test")
 
-    report = meshcat_scene_report(html, watch=[vis.frustum_path], virtual_time_ms=6000)
+    report = meshcat_scene_report(html, watch=[vis.frustum_path], size=(1024, 768),
+                                  virtual_time_ms=6000)
     assert report["webgl"].startswith("WebGL")
     assert report["nodes"][vis.trajectory_path]["objects"] == ["Line"]
     assert report["nodes"][vis.frustum_path]["objects"] == ["LineSegments"]
@@ -247,3 +249,24 @@ def test_recording_animates_the_frustum_in_a_browser(meshcat, tmp_path):
     assert orange[235:246, 315:326].any()
     ys, xs = np.nonzero(orange)
     assert xs.max() - xs.min() > 150  # the path spans the view, not a dot
+
+
+def test_tube_mesh_surrounds_the_polyline_at_its_radius():
+    # A bent path with a repeated point: every vertex lies at the radius from its
+    # own (kept) path point, in the plane normal to the path's direction there, and
+    # the faces index valid vertices with consistent rings.
+    path = np.array([[0.0, 0.1, 0.1, 0.2, 0.2], [0.0, 0.0, 0.0, 0.1, 0.3],
+                     [0.5, 0.5, 0.5, 0.55, 0.6]])
+    radius, sides = 0.003, 8
+    vertices, faces = tube_mesh(path, radius, sides)
+    kept = path[:, [0, 1, 3, 4]].T  # The repeated point is merged.
+    assert vertices.shape == (3, sides * len(kept))
+    assert faces.shape == (3, 2 * sides * (len(kept) - 1)) and faces.dtype == np.int32
+    assert faces.min() == 0 and faces.max() == vertices.shape[1] - 1
+    rings = vertices.T.reshape(len(kept), sides, 3)
+    npt.assert_allclose(np.linalg.norm(rings - kept[:, None, :], axis=-1), radius,
+                        rtol=1e-12)
+    direction = (kept[1] - kept[0]) / np.linalg.norm(kept[1] - kept[0])
+    npt.assert_allclose((rings[0] - kept[0]) @ direction, 0.0, atol=1e-15)
+    empty_vertices, empty_faces = tube_mesh(path[:, :1], radius)
+    assert empty_vertices.shape == (3, 0) and empty_faces.shape == (3, 0)

@@ -370,3 +370,46 @@ def test_servo_step_feedforward_of_the_error_time_derivative():
     cmd = servo_step(s, s_star, L_pinv, 0.5, error_time_derivative=de_dt)
     npt.assert_array_equal(cmd.camera_twist, np.zeros(6))
     assert cmd.status == ServoStatus.SINGULAR
+
+
+@pytest.mark.parametrize("mode", ["current", "desired", "mean"])
+def test_with_interaction_mode_matches_the_point_estimator(mode):
+    # For image points, wrapping the pose → features function must give the same
+    # L̂ as the (s, Z) estimator, written independently.
+    from drake_vs.features.feature_set import FeatureSet
+    from drake_vs.features.points import point_interaction_matrix, project_points
+    from drake_vs.interaction.analytic import with_interaction_mode
+
+    p_OP = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
+    X_CdO = np.eye(4)
+    X_CdO[2, 3] = 0.75
+    X_CO = np.eye(4)
+    X_CO[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    X_CO[:3, 3] = [0.05, -0.02, 0.9]
+    s_star, Z_star = project_points(X_CdO, p_OP)
+
+    def points(X):
+        s, Z = project_points(X, p_OP)
+        return FeatureSet(s=s, s_star=s_star, L=point_interaction_matrix(s, Z))
+
+    s, Z = project_points(X_CO, p_OP)
+    expected = PointInteractionEstimator(mode, s_star, Z_star)(s, Z)
+    npt.assert_allclose(with_interaction_mode(points, mode, X_CdO)(X_CO).L, expected,
+                        atol=1e-15)
+    with pytest.raises(ValueError, match="interaction mode"):
+        with_interaction_mode(points, "median", X_CdO)
+
+
+def test_mark_lost_is_the_one_handling_of_unmeasurable_poses():
+    from drake_vs.features.feature_set import FeatureSet, mark_lost
+
+    fs = FeatureSet(s=np.ones((2, 4)), s_star=np.zeros(4), L=np.ones((2, 4, 6)))
+    ok = np.array([True, False])
+    lost = mark_lost(fs, ok, "nan", "unused")
+    assert np.all(lost.s[0] == 1) and np.all(np.isnan(lost.s[1]))
+    assert np.all(lost.L[1] == 0) and np.all(lost.L[0] == 1)
+    assert mark_lost(fs, np.array([True, True]), "raise", "unused") is fs
+    with pytest.raises(ValueError, match="point behind"):
+        mark_lost(fs, ok, "raise", "a point behind the camera")
+    with pytest.raises(ValueError, match="invalid must be"):
+        mark_lost(fs, ok, "ignore", "")

@@ -29,7 +29,7 @@ pixel K).
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
 from drake_vs.spatial import skew
 
 
@@ -97,8 +97,7 @@ def depth_scaled_pixel_points(X_CO, p_OP, X_CdO=None, *, K=None, invalid="raise"
             cannot be measured: "raise" a ValueError, or "nan" (s of that pose NaN,
             L 0: FEATURES_LOST downstream).
     """
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
+    check_invalid_policy(invalid)
     K = intrinsic_matrix(K)
     X_CO = np.asarray(X_CO, dtype=float)
     p_OP = np.asarray(p_OP, dtype=float)
@@ -118,11 +117,7 @@ def depth_scaled_pixel_points(X_CO, p_OP, X_CdO=None, *, K=None, invalid="raise"
         if not np.all(Z_star > 0.0):
             raise ValueError("depth_scaled_pixel_points: a target point is behind "
                              "the desired camera")
-    if not np.all(ok):
-        if invalid == "raise":
-            raise ValueError("depth_scaled_pixel_points: a target point is on or "
-                             "behind the camera plane (Z ≤ 0)")
-        s = np.where(ok[..., None], s, np.nan)
-        L = np.where(ok[..., None, None], L, 0.0)
     s, s_star = np.broadcast_arrays(s, s_star)
-    return FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L)
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
+                     "depth_scaled_pixel_points: a target point is on or behind "
+                     "the camera plane (Z ≤ 0)")

@@ -31,7 +31,7 @@ L_l = (Δx ΔL_x + Δy ΔL_y)/l, L_α = (Δx ΔL_y − Δy ΔL_x)/l², with ΔL 
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, mark_lost
 from drake_vs.features.points import point_interaction_matrix, project_points
 
 # A line whose ‖(n_x, n_y)‖ is below this fraction of ‖n‖ has no usable image.
@@ -140,17 +140,6 @@ def line_interaction_matrix(s, planes):
     return L.reshape(L.shape[:-3] + (-1, 6))
 
 
-def _finish(fs, ok, invalid, message):
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
-    if np.all(ok):
-        return fs
-    if invalid == "raise":
-        raise ValueError(message)
-    return FeatureSet(s=np.where(ok[..., None], fs.s, np.nan), s_star=fs.s_star,
-                      L=np.where(ok[..., None, None], fs.L, 0.0))
-
-
 def _wrap_error(s, s_star, period=2, index=1):
     """s − s* with the angles (every period-th entry from index) wrapped."""
     e = s - s_star
@@ -176,7 +165,7 @@ def line_features(X_CO, p_OL, u_OL, X_CdO=None, *, invalid="raise"):
         if not np.all(ok_star):
             raise ValueError("line_features: a line has no image at the desired pose")
     s, s_star = np.broadcast_arrays(s, s_star)
-    return _finish(FeatureSet(s=s.copy(), s_star=s - _wrap_error(s, s_star), L=L),
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s - _wrap_error(s, s_star), L=L),
                    np.all(ok, axis=-1), invalid,
                    "line_features: a line has no image (it crosses the camera "
                    "centre or lies in the plane Z = 0)")
@@ -248,5 +237,5 @@ def segment_features(X_CO, p_OA, p_OB, X_CdO=None, *, invalid="raise"):
         s_star = segment_from_endpoints(ends_star)
     s, s_star = np.broadcast_arrays(s, s_star)
     s_star = s - _wrap_error(s, s_star, period=4, index=3)
-    return _finish(FeatureSet(s=s.copy(), s_star=s_star, L=L), ok, invalid,
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star, L=L), ok, invalid,
                    "segment_features: an endpoint is on or behind the camera plane")

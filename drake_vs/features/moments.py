@@ -33,7 +33,7 @@ still turns the image: α̇ = −ω_z for any shape).
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy
 from drake_vs.features.points import point_interaction_matrix, project_points
 
 MOMENT_NAMES = ("m00", "m10", "m01", "m20", "m11", "m02")
@@ -151,8 +151,7 @@ def moment_features(X_CO, p_OV, X_CdO=None, *, invalid="raise", alpha_tol=ALPHA_
     Returns:
         (FeatureSet(s, s_star, L), alpha_defined) with s of shape (..., 4).
     """
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
+    check_invalid_policy(invalid)
     s, Z = project_points(X_CO, p_OV)
     ok = np.all(Z > 0.0, axis=-1)
     if not np.all(ok) and invalid == "raise":

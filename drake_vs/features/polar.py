@@ -27,7 +27,7 @@ already the wrapped difference; ``polar_error`` does the same for plain arrays.
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, mark_lost
 from drake_vs.features.points import project_points
 
 # Below this ρ (normalised units) a point is "at the principal point": θ undefined.
@@ -130,18 +130,6 @@ def _unwrapped_star(gamma, gamma_star):
     return gamma - polar_error(gamma, gamma_star)
 
 
-def _lost(fs, ok, invalid, message):
-    """Returns fs, or handles the batch entries where ok is False per ``invalid``."""
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
-    if np.all(ok):
-        return fs
-    if invalid == "raise":
-        raise ValueError(message)
-    return FeatureSet(s=np.where(ok[..., None], fs.s, np.nan), s_star=fs.s_star,
-                      L=np.where(ok[..., None, None], fs.L, 0.0))
-
-
 def polar_features(X_CO, p_OP, X_CdO=None, *, rho_min=RHO_MIN, invalid="raise"):
     """The polar features of target points seen from X_CO, with L_γ at X_CO.
 
@@ -176,6 +164,6 @@ def polar_features(X_CO, p_OP, X_CdO=None, *, rho_min=RHO_MIN, invalid="raise"):
         gamma_star, defined_star = cartesian_to_polar(s_star_xy, rho_min=rho_min)
     gamma, gamma_star = np.broadcast_arrays(gamma, gamma_star)
     fs = FeatureSet(s=gamma.copy(), s_star=_unwrapped_star(gamma, gamma_star), L=L)
-    fs = _lost(fs, ok, invalid, "polar_features: a target point is on or behind "
+    fs = mark_lost(fs, ok, invalid, "polar_features: a target point is on or behind "
                "the camera plane (Z ≤ 0)")
     return fs, defined & defined_star

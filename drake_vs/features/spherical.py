@@ -30,7 +30,7 @@ which is (34.12) at ξ = 0.
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, mark_lost
 from drake_vs.spatial import skew
 
 
@@ -109,19 +109,6 @@ def sphere_interaction_matrix(s, R):
     return L.reshape(xs.shape[:-2] + (-1, 6))
 
 
-def _lost(fs, ok, invalid, message):
-    """Returns fs, or handles the batch entries where ok is False per ``invalid``:
-    "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST downstream)."""
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
-    if np.all(ok):
-        return fs
-    if invalid == "raise":
-        raise ValueError(message)
-    return FeatureSet(s=np.where(ok[..., None], fs.s, np.nan), s_star=fs.s_star,
-                      L=np.where(ok[..., None, None], fs.L, 0.0))
-
-
 def spherical_features(X_CO, p_OP, X_CdO=None, *, invalid="raise"):
     """FeatureSet of the sphere points at X_CO (s* at X_CdO, or s if None).
 
@@ -133,7 +120,7 @@ def spherical_features(X_CO, p_OP, X_CdO=None, *, invalid="raise"):
     L = sphere_interaction_matrix(s, np.where(R > 0.0, R, 1.0))
     s_star = s if X_CdO is None else project_to_sphere(X_CdO, p_OP)[0]
     s, s_star = np.broadcast_arrays(s, s_star)
-    return _lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
                  "spherical_features: a target point is at the camera centre")
 
 
@@ -209,6 +196,6 @@ def unified_features(X_CO, p_OP, xi, X_CdO=None, *, invalid="raise"):
             raise ValueError("unified_features: a target point is not visible from "
                              "the desired pose")
     s, s_star = np.broadcast_arrays(s, s_star)
-    return _lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L),
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L),
                  np.all(visible, axis=-1), invalid,
                  "unified_features: a target point is not visible (Z + xi·R <= 0)")

@@ -17,7 +17,7 @@ chapter says.
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.spatial import inverse_pose, twist_transform
 
@@ -108,8 +108,7 @@ def stereo_point_features(X_LO, p_OP, X_LR, X_LdO=None, *, invalid="raise"):
         invalid: a current pose with a point on or behind either camera plane
             gives "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST).
     """
-    if invalid not in ("raise", "nan"):
-        raise ValueError(f"invalid must be 'raise' or 'nan', got {invalid!r}")
+    check_invalid_policy(invalid)
     s, Z_l, Z_r = project_stereo(X_LO, p_OP, X_LR)
     ok = np.all((Z_l > 0.0) & (Z_r > 0.0), axis=-1)
     L = stereo_interaction_matrix(s, np.where(Z_l > 0.0, Z_l, 1.0),
@@ -120,11 +119,7 @@ def stereo_point_features(X_LO, p_OP, X_LR, X_LdO=None, *, invalid="raise"):
         if not np.all((Zd_l > 0.0) & (Zd_r > 0.0)):
             raise ValueError("stereo_point_features: a target point is behind a "
                              "camera at the desired pose")
-    if not np.all(ok):
-        if invalid == "raise":
-            raise ValueError("stereo_point_features: a target point is on or behind "
-                             "a camera plane (Z ≤ 0)")
-        s = np.where(ok[..., None], s, np.nan)
-        L = np.where(ok[..., None, None], L, 0.0)
     s, s_star = np.broadcast_arrays(s, s_star)
-    return FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L)
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
+                     "stereo_point_features: a target point is on or behind a "
+                     "camera plane (Z ≤ 0)")

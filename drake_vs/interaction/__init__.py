@@ -3,4 +3,5 @@
 from drake_vs.interaction.analytic import (
     INTERACTION_MODES,
     PointInteractionEstimator,
+    with_interaction_mode,
 )

@@ -4,6 +4,9 @@
   depths;
 - ``desired``: L̂ = L(s*, Z*), computed once and kept;
 - ``mean``: L̂ = (L(s, Z) + L(s*, Z*)) / 2, recomputed at every step.
+
+``PointInteractionEstimator`` does this for image points from (s, Z);
+``with_interaction_mode`` for any feature function of the target pose.
 """
 
 import numpy as np
@@ -48,3 +51,28 @@ class PointInteractionEstimator:
         if self.mode == "current":
             return L_current
         return 0.5 * (L_current + self.L_desired)
+
+
+def with_interaction_mode(feature_function, mode, X_CdO):
+    """The L̂ of ``mode`` for a feature function of the target pose.
+
+    Args:
+        feature_function: X_CO (4, 4) → FeatureSet (its L is L_s at X_CO).
+        mode: one of INTERACTION_MODES.
+        X_CdO: (4, 4) the desired pose, where L* = L_s(X_CdO) is taken once.
+
+    Returns:
+        X_CO → FeatureSet with the same s, s* and L̂ = L_s(X_CO) (current), L*
+        (desired) or (L_s(X_CO) + L*) / 2 (mean).
+    """
+    if mode not in INTERACTION_MODES:
+        raise ValueError(f"unknown interaction mode {mode!r}; expected one of "
+                         f"{INTERACTION_MODES}")
+    if mode == "current":
+        return feature_function
+    L_star = feature_function(np.asarray(X_CdO, dtype=float)).L
+
+    def estimated(X_CO):
+        f = feature_function(X_CO)
+        return f._replace(L=L_star if mode == "desired" else 0.5 * (f.L + L_star))
+    return estimated

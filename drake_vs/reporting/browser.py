@@ -153,7 +153,10 @@ def meshcat_scene_report(html_path, *, watch=(), size=(400, 300), virtual_time_m
         watch: Meshcat paths (e.g. "/camera/frustum") whose positions are sampled
             every 100 ms of virtual time, to see a recording play.
         size: the window. Small by default: Chromium draws every frame in
-            software, and a recording plays while virtual time runs.
+            software, and a recording plays while virtual time runs (a 1024×768
+            arm recording took 53 s, 400×300 2.4 s). But in a small window the
+            animation may not advance within the budget: to sample ``watch``
+            positions while it plays, pass a full-size window (a test does).
 
     Returns:
         A dict with ``webgl`` (the WebGL version string, None without a canvas),
