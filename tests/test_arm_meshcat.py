@@ -55,8 +55,9 @@ def test_recording_loads_in_headless_chromium(run_dir):
         pytest.skip("headless Chromium not found: `apt-get install -y chromium` "
                     "(Debian) to run this test; .ci/run installs it")
     summary = json.loads((run_dir / "summary.json").read_text())
-    # Generous timeouts: software WebGL on 2 busy cores can take a while.
-    report = meshcat_scene_report(run_dir / "meshcat.html", timeout_s=180)
+    # Generous timeouts: software WebGL on 2 busy cores can take a while (CI once
+    # spent over 180 s on a 1024×768 screenshot with 8 s of virtual time).
+    report = meshcat_scene_report(run_dir / "meshcat.html", timeout_s=300)
     assert report["webgl"].startswith("WebGL")
     nodes = report["nodes"]
     for body in ARM_BODIES:
@@ -76,7 +77,7 @@ def test_recording_loads_in_headless_chromium(run_dir):
     # The picture: written to the outputs, and not blank — the arm's orange links,
     # the red disk and the magenta camera path and frustum are all in it.
     SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    screenshot_html(run_dir / "meshcat.html", SCREENSHOT, timeout_s=180)
+    screenshot_html(run_dir / "meshcat.html", SCREENSHOT, timeout_s=300)
     shutil.copy(SCREENSHOT, run_dir / "meshcat.png")
     import matplotlib.image
 

@@ -217,8 +217,10 @@ def test_recording_animates_the_frustum_in_a_browser(meshcat, tmp_path):
     if find_chromium() is None:
         pytest.skip("headless Chromium not found: apt-get install -y chromium to run this test")
 
+    # A full-size window: in a 640×480 one the page's animation frames stopped
+    # after the first in one full-suite run (the recording never advanced).
     report = meshcat_scene_report(html, watch=[vis.frustum_path], size=(1024, 768),
-                                  virtual_time_ms=6000)
+                                  virtual_time_ms=6000, timeout_s=300)
     assert report["webgl"].startswith("WebGL")
     assert report["nodes"][vis.trajectory_path]["objects"] == ["Line"]
     assert report["nodes"][vis.frustum_path]["objects"] == ["LineSegments"]
@@ -239,7 +241,7 @@ def test_recording_animates_the_frustum_in_a_browser(meshcat, tmp_path):
     assert np.all((positions[:, 0] > -1e-6) & (positions[:, 0] < 0.4 + 1e-6))
 
     png = screenshot_html(html, tmp_path / "recording.png", size=(640, 480),
-                          virtual_time_ms=4000)
+                          virtual_time_ms=4000, timeout_s=300)
     image = cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)
     assert image.shape == (480, 640, 3)
     assert image.std() > 10  # not blank

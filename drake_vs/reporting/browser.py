@@ -109,12 +109,15 @@ def _file_url(html_path):
     return path.as_uri()
 
 
-def screenshot_html(html_path, png_path, *, size=(1024, 768), virtual_time_ms=8000,
+def screenshot_html(html_path, png_path, *, size=(640, 480), virtual_time_ms=2500,
                     timeout_s=60):
     """Renders ``html_path`` in headless Chromium and saves a PNG of ``size``.
 
     ``virtual_time_ms`` is how long the page runs (in virtual time, so a recorded
-    animation has played for about that long) before the screenshot.
+    animation has played for about that long) before the screenshot. Chromium
+    draws every frame of that time in software, so the cost grows with both the
+    window's pixels and the budget: here 1024×768 for 8 s took 8–53 s, 640×480
+    for 2.5 s about 3 s; a slower machine takes many times that.
 
     Returns:
         ``png_path`` as a pathlib.Path.
@@ -134,7 +137,7 @@ def screenshot_html(html_path, png_path, *, size=(1024, 768), virtual_time_ms=80
     return png_path
 
 
-def dump_dom(html_path, *, size=(1024, 768), virtual_time_ms=3000, timeout_s=60):
+def dump_dom(html_path, *, size=(640, 480), virtual_time_ms=3000, timeout_s=60):
     """The page's DOM (``--dump-dom``) after ``virtual_time_ms`` of virtual time.
 
     For a Meshcat page it holds ``<canvas data-engine="three.js ...">`` once the
@@ -154,9 +157,11 @@ def meshcat_scene_report(html_path, *, watch=(), size=(400, 300), virtual_time_m
             every 100 ms of virtual time, to see a recording play.
         size: the window. Small by default: Chromium draws every frame in
             software, and a recording plays while virtual time runs (a 1024×768
-            arm recording took 53 s, 400×300 2.4 s). But in a small window the
-            animation may not advance within the budget: to sample ``watch``
-            positions while it plays, pass a full-size window (a test does).
+            arm recording took 8–53 s here, 400×300 2.4 s). But in a smaller
+            window the animation may not advance within the budget (seen at
+            640×480: Chromium stopped issuing animation frames after the first):
+            to sample ``watch`` positions while it plays, pass 1024×768 (a test
+            does).
 
     Returns:
         A dict with ``webgl`` (the WebGL version string, None without a canvas),
