@@ -51,7 +51,7 @@ def test_kinematic_station_integrates_the_command_exactly():
 
 def test_dynamic_station_tracks_the_integrated_command():
     diagram, station = _station_diagram("dynamic")
-    assert station.plant.time_step() == 1e-3
+    assert station.dynamic_plant.time_step() == 1e-3
     q, q_d = _run(diagram, QDOT, 0.5)
     np.testing.assert_allclose(q_d, np.array(VIPER850_Q_READY) + 0.5 * QDOT, atol=1e-12)
     # PD with the velocity fed forward: the lag is well under a milliradian.
@@ -65,7 +65,7 @@ def test_dynamic_station_holds_even_with_weak_gains_as_gravity_is_off():
     # Gains this weak could not hold the 25 kg arm against gravity (kp = 1 N·m/rad);
     # with the arm's gravity off (perfect compensation) nothing moves at all.
     diagram, station = _station_diagram("dynamic", pd_gains=PdGains(kp=[1.0], kd=[0.1]))
-    assert not station.plant.is_gravity_enabled(station.arm)
+    assert not station.dynamic_plant.is_gravity_enabled(station.arm)
     q, _ = _run(diagram, np.zeros(6), 0.2)
     np.testing.assert_allclose(q, VIPER850_Q_READY, atol=1e-9)
 

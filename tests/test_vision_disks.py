@@ -270,13 +270,29 @@ def test_windowed_search_finds_the_same_components_as_whole_frame_labelling(size
                    for _ in range(40)]
         rgb = render(width, height, circles=circles, rng=rng)
         hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
-        windows = blobs.search_windows(blobs.any_color_mask(hsv, DEFAULT_COLORS))
+        candidates = blobs.any_color_mask(hsv, DEFAULT_COLORS)
+        windows = blobs.search_windows(candidates)
         assert 1 < len(windows) < 60
-        for color in DEFAULT_COLORS:
+        per_color = blobs.color_windows(hsv, candidates, windows, DEFAULT_COLORS)
+        for color, color_windows in zip(DEFAULT_COLORS, per_color):
             whole = blobs.blobs_by_area(hsv, color, [(0, 0, width, height)])
-            found = blobs.blobs_by_area(hsv, color, windows)
             assert len(whole) > 0
-            assert [(b.area, b.bbox) for b in found] == [(b.area, b.bbox) for b in whole]
-            for a, b in zip(found, whole):
-                assert a.crop_origin == b.crop_origin
-                npt.assert_array_equal(a.crop, b.crop)
+            # Only the windows where the colour's hue occurs: fewer, and enough.
+            assert 0 < len(color_windows) < len(windows)
+            for subset in (windows, color_windows):
+                found = blobs.blobs_by_area(hsv, color, subset)
+                assert ([(b.area, b.bbox) for b in found]
+                        == [(b.area, b.bbox) for b in whole])
+                for a, b in zip(found, whole):
+                    assert a.crop_origin == b.crop_origin
+                    npt.assert_array_equal(a.crop, b.crop)
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 50])
+def test_median_matches_numpy(n):
+    from drake_vs.vision.disks import _median
+
+    rng = np.random.default_rng(n)
+    for dtype in (np.float32, np.float64):
+        values = rng.uniform(0.1, 3.0, n).astype(dtype)
+        assert _median(values) == float(np.median(values.astype(np.float64)))

@@ -12,6 +12,11 @@ Two ways to turn the command q̇ into motion (drake-facts §2c):
   q_d = ∫ q̇ and q̇_d = q̇. Gravity is switched off for the arm, which is
   perfect gravity compensation (as manipulation's JointStiffnessDriver does).
   The measured q is the plant's, so the servo loop closes through the dynamics.
+  That plant has a SceneGraph of its own, for contact only; the rendering
+  SceneGraph draws the same model at the plant's q (``MultibodyPositionToGeometryPose``
+  again). With one SceneGraph for both, every plant step's contact query pushed
+  every geometry's pose into the renderer as well: 54 µs a step, 0.027 s per
+  simulated second at the 2 ms step, for frames drawn at 30 Hz.
 
 Either way the station offers the same two ports: ``velocity_command`` (q̇ in)
 and ``position`` (the arm's q out), plus the plant for cameras and Jacobians.
@@ -50,15 +55,18 @@ class ArmStation:
     """What ``AddArmStation`` put in the builder.
 
     Attributes:
-        plant: the MultibodyPlant (in the builder only when dynamic).
-        scene_graph: the SceneGraph, with the "vtk" renderer.
-        arm: the arm's ModelInstanceIndex.
-        camera_frame: the arm's ``camera_optical`` frame.
-        plate_frame: the target's frame O (``plate``).
+        plant: the model that ``scene_graph`` draws (finalized, continuous, not
+            in the builder): for cameras, Jacobians, inverse kinematics.
+        scene_graph: the SceneGraph with the "vtk" renderer.
+        arm: the arm's ModelInstanceIndex (in both plants).
+        camera_frame: the arm's ``camera_optical`` frame (of ``plant``).
+        plate_frame: the target's frame O (``plate``, of ``plant``).
         velocity_command: input port of q̇ (the joint-velocity command).
         position: output port of the arm's q (measured, from the plant, when
             dynamic).
         desired_position: output port of q_d = ∫ q̇ (= position when kinematic).
+        dynamic_plant: the discrete MultibodyPlant in the builder (dynamic), with
+            its own contact-only SceneGraph; None when kinematic.
     """
 
     plant: MultibodyPlant
@@ -69,6 +77,7 @@ class ArmStation:
     velocity_command: object
     position: object
     desired_position: object
+    dynamic_plant: MultibodyPlant | None = None
 
 
 def _per_joint(name, values, n):
@@ -112,54 +121,33 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
 
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(RenderEngineVtkParams()))
-    plant = MultibodyPlant(time_step if dynamic else 0.0)
-    plant.RegisterAsSourceForSceneGraph(scene_graph)
-    parser = ConfigureParser(Parser(plant))
-    arm = AddViper850(plant, parser)
-    AddFloor(plant, parser)
-    AddTarget(plant, parser, X_WO=X_WO)
-    if dynamic:
-        gains = pd_gains or PdGains()
-        kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
-                  for name in ("kp", "kd"))
-        # Not GetJointActuatorIndices(arm): before Finalize it returns [] (drake-facts §2c).
-        for i, index in enumerate(plant.GetJointActuatorIndices()):
-            plant.get_mutable_joint_actuator(index).set_controller_gains(
-                PdControllerGains(p=kp[i], d=kd[i]))
-        plant.set_gravity_enabled(arm, False)
-        # Outputs computed from the state rather than sampled at each step: with
-        # sampled ports every plant step is an unrestricted update, and one that
-        # falls on a camera tick runs before the controller's update there, so
-        # the frame would be rendered and detected twice at such ticks.
-        plant.SetUseSampledOutputPorts(False)
+    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO, q_initial)
     plant.Finalize()
     plant.SetDefaultPositions(arm, q_initial)
+    # The rendered model follows q; the plant is not in the diagram: the systems
+    # built with it (this one, the mapper, the pose readers) keep it alive there.
+    to_pose = builder.AddNamedSystem(
+        "to_geometry_pose", MultibodyPositionToGeometryPose(plant))
+    builder.Connect(to_pose.get_output_port(),
+                    scene_graph.get_source_pose_port(plant.get_source_id()))
 
     integrator = builder.AddNamedSystem("velocity_integrator", Integrator(q_initial))
+    dynamic_plant = None
     if dynamic:
-        builder.AddNamedSystem("plant", plant)
-        builder.Connect(plant.get_geometry_pose_output_port(),
-                        scene_graph.get_source_pose_port(plant.get_source_id()))
-        builder.Connect(scene_graph.get_query_output_port(),
-                        plant.get_geometry_query_input_port())
+        # Parsed in the same order, the arm is the same model instance there.
+        dynamic_plant = _add_dynamic_plant(builder, X_WO, q_initial, time_step, pd_gains)
         desired_state = builder.AddNamedSystem("desired_state", Multiplexer([6, 6]))
         builder.Connect(integrator.get_output_port(), desired_state.get_input_port(0))
         builder.Connect(desired_state.get_output_port(),
-                        plant.get_desired_state_input_port(arm))
+                        dynamic_plant.get_desired_state_input_port(arm))
         state = builder.AddNamedSystem("measured_state", Demultiplexer([6, 6]))
-        builder.Connect(plant.get_state_output_port(arm), state.get_input_port())
+        builder.Connect(dynamic_plant.get_state_output_port(arm), state.get_input_port())
         velocity_inputs = [integrator.get_input_port(), desired_state.get_input_port(1)]
         position = state.get_output_port(0)
     else:
-        # The plant is not in the diagram: the systems built with it (this one, the
-        # mapper, the pose readers) keep it alive there.
-        to_pose = builder.AddNamedSystem(
-            "to_geometry_pose", MultibodyPositionToGeometryPose(plant))
-        builder.Connect(to_pose.get_output_port(),
-                        scene_graph.get_source_pose_port(plant.get_source_id()))
-        builder.Connect(integrator.get_output_port(), to_pose.get_input_port())
         velocity_inputs = [integrator.get_input_port()]
         position = integrator.get_output_port()
+    builder.Connect(position, to_pose.get_input_port())
     # One input port for q̇ whatever the mode: a pass-through fans it out.
     command = builder.AddNamedSystem("velocity_command", PassThrough(6))
     for port in velocity_inputs:
@@ -169,5 +157,45 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         camera_frame=plant.GetFrameByName("camera_optical", arm),
         plate_frame=plant.GetFrameByName("plate"),
         velocity_command=command.get_input_port(), position=position,
-        desired_position=integrator.get_output_port())
+        desired_position=integrator.get_output_port(), dynamic_plant=dynamic_plant)
+
+
+def _add_work_cell(plant, scene_graph, X_WO, q_initial):
+    """The arm, the floor and the plate in ``plant``, registered with
+    ``scene_graph``; returns (plant, the arm's model instance)."""
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    parser = ConfigureParser(Parser(plant))
+    arm = AddViper850(plant, parser)
+    AddFloor(plant, parser)
+    AddTarget(plant, parser, X_WO=X_WO)
+    return plant, arm
+
+
+def _add_dynamic_plant(builder, X_WO, q_initial, time_step, pd_gains):
+    """The discrete plant with PD-controlled joints and its contact-only SceneGraph,
+    in ``builder`` (module docstring)."""
+    contact_scene_graph = builder.AddNamedSystem("contact_scene_graph", SceneGraph())
+    plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph,
+                                X_WO, q_initial)
+    gains = pd_gains or PdGains()
+    kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
+              for name in ("kp", "kd"))
+    # Not GetJointActuatorIndices(arm): before Finalize it returns [] (drake-facts §2c).
+    for i, index in enumerate(plant.GetJointActuatorIndices()):
+        plant.get_mutable_joint_actuator(index).set_controller_gains(
+            PdControllerGains(p=kp[i], d=kd[i]))
+    plant.set_gravity_enabled(arm, False)
+    # Outputs computed from the state rather than sampled at each step: with
+    # sampled ports every plant step is an unrestricted update, and one that
+    # falls on a camera tick runs before the controller's update there, so the
+    # frame would be rendered and detected twice at such ticks.
+    plant.SetUseSampledOutputPorts(False)
+    plant.Finalize()
+    plant.SetDefaultPositions(arm, q_initial)
+    builder.AddNamedSystem("plant", plant)
+    builder.Connect(plant.get_geometry_pose_output_port(),
+                    contact_scene_graph.get_source_pose_port(plant.get_source_id()))
+    builder.Connect(contact_scene_graph.get_query_output_port(),
+                    plant.get_geometry_query_input_port())
+    return plant
 

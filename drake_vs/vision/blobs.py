@@ -5,8 +5,9 @@ Labelling connected components over a whole frame is what a detector pays for,
 so one pass first masks every pixel that any colour could claim (the colours' S
 and V bounds, any hue), pools that mask 4× and labels the small image; each colour
 is then segmented and labelled only in the windows around what was found
-(``search_windows``). That gives exactly the components whole-frame labelling
-gives (a test holds it on cluttered images) in about a third of the time.
+(``search_windows``), and only in those where its hue occurs (``color_windows``).
+That gives exactly the components whole-frame labelling gives (a test holds it
+on cluttered images) in about a third of the time.
 """
 
 import dataclasses
@@ -36,6 +37,7 @@ class Blob:
 
 _MARGIN = 3          # the soft centroid looks 3 px around a component
 _SEARCH_SCALE = 4    # blobs are first found on a 4× max-pooled mask
+_POOL = np.ones((_SEARCH_SCALE, _SEARCH_SCALE), np.uint8)
 
 
 def search_windows(mask):
@@ -53,9 +55,9 @@ def search_windows(mask):
         return [(0, 0, W, H)]
     if H % s or W % s:
         mask = cv2.copyMakeBorder(mask, 0, -H % s, 0, -W % s, cv2.BORDER_CONSTANT)
-    # The block means: > 0 wherever a block holds a set pixel (≥ 255/s² there).
-    small = cv2.resize(mask, (mask.shape[1] // s, mask.shape[0] // s),
-                       interpolation=cv2.INTER_AREA)
+    # Max-pooled: each pixel's s×s block below and right of it (a dilation anchored
+    # at its corner), every s-th one kept; cheaper than INTER_AREA's block means.
+    small = cv2.dilate(mask, _POOL, anchor=(0, 0))[::s, ::s].copy()
     count, _, stats, _ = cv2.connectedComponentsWithStats(
         small, connectivity=8, ltype=cv2.CV_32S)
     grow = _MARGIN + 1
@@ -101,3 +103,25 @@ def any_color_mask(hsv, colors):
     lo = np.array([0, min(v[1] for v in lows), min(v[2] for v in lows)], np.uint8)
     hi = np.array([179, max(v[1] for v in highs), max(v[2] for v in highs)], np.uint8)
     return cv2.inRange(hsv, lo, hi)
+
+
+def color_windows(hsv, mask, windows, colors):
+    """For each colour, the windows in which some pixel of ``mask`` (a superset of
+    every colour's mask: ``any_color_mask``) has a hue in the colour's ranges.
+
+    In the other windows the colour's mask is empty, so labelling it there would
+    find nothing: with one disk per window, each colour is labelled in one
+    window instead of all of them.
+    """
+    in_range = np.zeros((len(colors), 180), dtype=bool)
+    for k, color in enumerate(colors):
+        for (h_lo, _, _), (h_hi, _, _) in color.hsv_ranges:
+            in_range[k, h_lo:h_hi + 1] = True
+    out = [[] for _ in colors]
+    for window in windows:
+        x0, y0, x1, y1 = (int(v) for v in window)
+        present = np.zeros(180, dtype=bool)
+        present[hsv[y0:y1, x0:x1, 0][mask[y0:y1, x0:x1] > 0]] = True
+        for k in np.flatnonzero((in_range & present).any(axis=1)):
+            out[k].append(window)
+    return out

@@ -9,9 +9,11 @@ Segmentation is done in HSV (OpenCV's 8-bit HSV: H in [0, 180), S and V in
 obliquely seen surfaces darker, and a dark red (value ~ 90/255) must still be
 red (drake-facts §2a, lighting gotcha).
 
-Search. Each colour's components are labelled only in windows found on one pooled
-mask of all colours (``drake_vs.vision.blobs``): the same components as labelling
-whole frames, about a third of the cost (1.8 ms for a 640×480 frame here).
+Search. Each colour's components are labelled only in the windows, found on one
+pooled mask of all colours, where its hue occurs (``drake_vs.vision.blobs``): the
+same components as labelling whole frames, at a fraction of the cost. A whole
+detection of four disks takes 1.2 ms on a 640×480 frame here, 0.6 ms at 320×240
+(warm caches; about 1.6 and 0.9 ms inside the rendered loop).
 
 Centroid. The binary mask of the largest acceptable connected component gives
 the blob; its centroid is then refined with a *soft* weight: for a pixel that
@@ -37,12 +39,13 @@ convergence.
 """
 
 import dataclasses
+import functools
 from typing import Sequence, Tuple
 
 import cv2
 import numpy as np
 
-from drake_vs.vision.blobs import any_color_mask, blobs_by_area, search_windows
+from drake_vs.vision.blobs import any_color_mask, blobs_by_area, color_windows, search_windows
 
 HsvRange = Tuple[Tuple[int, int, int], Tuple[int, int, int]]
 
@@ -87,22 +90,33 @@ class DiskColor:
         return out
 
     def hue_mask(self, hsv, margin=4):
-        """Mask of the pixels whose hue alone lies in this colour's ranges ± margin.
+        """Mask (255 = in) of the pixels whose hue alone lies in this colour's
+        ranges ± margin (wrapping around hue 0 / 180), whatever their S and V.
 
         Mixing with a grey background leaves the hue unchanged, so the
         anti-aliased rim of a disk keeps its hue while losing saturation.
         """
-        out = np.zeros(hsv.shape[:2], np.uint8)
-        h = hsv[..., 0].astype(np.int16)
-        for (h_lo, _, _), (h_hi, _, _) in self.hsv_ranges:
-            lo, hi = h_lo - margin, h_hi + margin
-            m = (h >= lo) & (h <= hi)
-            if lo < 0:                      # wrap around hue 0 / 180
-                m |= h >= 180 + lo
-            if hi > 179:
-                m |= h <= hi - 180
-            out[m] = 255
+        out = None
+        for lo, hi in _hue_boxes(self.hsv_ranges, margin):
+            m = cv2.inRange(hsv, lo, hi)
+            out = m if out is None else cv2.bitwise_or(out, m)
         return out
+
+
+@functools.lru_cache(maxsize=64)
+def _hue_boxes(hsv_ranges, margin):
+    """HSV boxes (any S and V) of the hues in ``hsv_ranges`` ± margin, the
+    wrap-around split into boxes of their own."""
+    boxes = []
+    for (h_lo, _, _), (h_hi, _, _) in hsv_ranges:
+        lo, hi = h_lo - margin, h_hi + margin
+        boxes.append((max(lo, 0), min(hi, 179)))
+        if lo < 0:
+            boxes.append((180 + lo, 179))
+        if hi > 179:
+            boxes.append((0, hi - 180))
+    return tuple((np.array([a, 0, 0], np.uint8), np.array([b, 255, 255], np.uint8))
+                 for a, b in boxes)
 
 
 # S ≥ 100 and V ≥ 50 keep shaded (value ~ 90/255) disks and reject the grey plate.
@@ -142,13 +156,13 @@ class DiskDetections:
 
 
 def _as_rgb(rgb):
+    """The image, checked and contiguous; RGBA stays RGBA (OpenCV's RGB2HSV reads
+    3 or 4 channels, and dropping alpha first cost 0.45 ms a 640×480 frame)."""
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] not in (3, 4):
         raise ValueError(f"detect_disks expects an (H, W, 3|4) image, got {rgb.shape}")
     if rgb.dtype != np.uint8:
         raise ValueError(f"detect_disks expects uint8 pixels, got {rgb.dtype}")
-    if rgb.shape[2] == 4:
-        return cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGBA2RGB)
     return np.ascontiguousarray(rgb)
 
 
@@ -165,27 +179,42 @@ def _aspect(stats_mask):
     return float(np.sqrt(lam_max / lam_min))
 
 
+def _median(values):
+    """np.median of a non-empty 1-D array, as a float (computed in float64); a
+    sort and a pick, for the small arrays here (np.median's generality costs
+    ~25 µs a call)."""
+    v = np.sort(values)
+    n = v.size
+    return 0.5 * (float(v[(n - 1) // 2]) + float(v[n // 2]))
+
+
 _GROW = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))   # 2-px rim
+_SHRINK = np.ones((3, 3), np.uint8)                             # 1-px core
 
 
 def _soft_centroid(rgb, hsv, color, blob):
-    """Chroma-weighted centroid of one component (see the module docstring)."""
+    """Chroma-weighted centroid of one component (see the module docstring).
+
+    OpenCV calls on the small crop throughout: numpy's per-pixel reductions over
+    the colour axis cost more than the rest together.
+    """
     comp, (x0, y0) = blob.crop, blob.crop_origin
     y1, x1 = y0 + comp.shape[0], x0 + comp.shape[1]
-    crop = rgb[y0:y1, x0:x1]
-    grown = cv2.dilate(comp, _GROW)
-    core = cv2.erode(comp, np.ones((3, 3), np.uint8))
-    c = crop.max(axis=2).astype(np.float32) - crop.min(axis=2).astype(np.float32)
-    inside = c[core > 0] if np.any(core) else c[comp > 0]
-    c_ref = float(np.median(inside)) if inside.size else 0.0
+    r, g, b = cv2.split(rgb[y0:y1, x0:x1])[:3]
+    chroma = cv2.subtract(cv2.max(cv2.max(r, g), b), cv2.min(cv2.min(r, g), b))
+    core = cv2.erode(comp, _SHRINK)
+    inside = chroma[core > 0] if cv2.countNonZero(core) else chroma[comp > 0]
+    c_ref = _median(inside) if inside.size else 0.0
     if c_ref <= 0.0:
-        weight = (comp > 0).astype(np.float32)
+        weight = comp.astype(np.float32)
     else:
-        weight = np.clip(c / np.float32(c_ref), 0.0, 1.0)
+        weight = np.minimum(chroma.astype(np.float32) / np.float32(c_ref), 1.0,
+                            dtype=np.float32)
         # The rim counts only where its hue matches; the core always counts fully.
-        rim = (grown > 0) & (color.hue_mask(hsv[y0:y1, x0:x1]) > 0)
-        weight = np.where(core > 0, 1.0, np.where((comp > 0) | rim, weight, 0.0))
-        weight = weight.astype(np.float32)
+        rim = cv2.bitwise_and(cv2.dilate(comp, _GROW),
+                              color.hue_mask(hsv[y0:y1, x0:x1]))
+        weight[cv2.bitwise_or(comp, rim) == 0] = 0.0
+        weight[core > 0] = 1.0
     m = cv2.moments(weight, binaryImage=False)
     if m["m00"] <= 0:
         return None, 0.0
@@ -226,9 +255,10 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
     uv = np.zeros((n, 2))
     area = np.zeros(n)
     found = np.zeros(n, dtype=bool)
-    windows = search_windows(any_color_mask(hsv, colors))
+    candidates = any_color_mask(hsv, colors)
+    windows = color_windows(hsv, candidates, search_windows(candidates), colors)
     for k, color in enumerate(colors):
-        for blob in blobs_by_area(hsv, color, windows):
+        for blob in blobs_by_area(hsv, color, windows[k]):
             if blob.area < min_area_px:
                 break
             x, y, w, h = blob.bbox
@@ -277,7 +307,7 @@ def depth_at(depth_image, uv, radius_px: float = 2.0):
     i0, i1 = max(int(np.floor(v - r)), 0), min(int(np.ceil(v + r)), H - 1)
     if j0 > j1 or i0 > i1:
         return 0.0, False
-    jj, ii = np.meshgrid(np.arange(j0, j1 + 1), np.arange(i0, i1 + 1))
+    jj, ii = np.arange(j0, j1 + 1), np.arange(i0, i1 + 1)[:, None]
     near = (jj - u) ** 2 + (ii - v) ** 2 <= r * r
     if not np.any(near):            # r < distance to every pixel centre: nearest one
         near = (np.abs(jj - np.rint(u)) < 0.5) & (np.abs(ii - np.rint(v)) < 0.5)
@@ -285,4 +315,4 @@ def depth_at(depth_image, uv, radius_px: float = 2.0):
     values = values[np.isfinite(values) & (values > 0.0)]
     if values.size == 0:
         return 0.0, False
-    return float(np.median(values)), True
+    return _median(values), True
