@@ -70,6 +70,27 @@ def test_dynamic_station_holds_even_with_weak_gains_as_gravity_is_off():
     np.testing.assert_allclose(q, VIPER850_Q_READY, atol=1e-9)
 
 
+def _camera_height(station, q):
+    context = station.plant.CreateDefaultContext()
+    station.plant.SetPositions(context, q)
+    return station.plant.CalcRelativeTransform(
+        context, station.plant.world_frame(), station.camera_frame).translation()[2]
+
+
+def test_dynamic_arm_is_stopped_by_the_floor_the_kinematic_one_passes_through():
+    # Shoulder forward at 0.6 rad/s from the ready pose for 3 s: drawn kinematically
+    # the camera ends 13 cm under the floor; the dynamic plant's contact (its own
+    # SceneGraph) stops the arm on it, the camera still above it and held there.
+    command = np.array([0.0, 0.6, 0.0, 0.0, 0.0, 0.0])
+    diagram, station = _station_diagram("kinematic")
+    q, _ = _run(diagram, command, 3.0)
+    assert _camera_height(station, q) < -0.1
+    diagram, station = _station_diagram("dynamic", time_step=2e-3)
+    q, q_d = _run(diagram, command, 3.0)
+    assert q_d[1] - q[1] > 0.4                      # far behind its desired q
+    assert 0.0 < _camera_height(station, q) < 0.1
+
+
 @pytest.mark.parametrize("kwargs, match", [
     (dict(dynamics="floating"), "dynamics"),
     (dict(q_initial=[0.0] * 5), "q_initial"),
