@@ -118,10 +118,14 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     dynamic = dynamics == "dynamic"
     if dynamic and not (np.isfinite(time_step) and time_step > 0):
         raise ValueError(f"time_step: must be positive, got {time_step!r}")
+    if dynamic:
+        gains = pd_gains or PdGains()
+        kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
+                  for name in ("kp", "kd"))
 
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(RenderEngineVtkParams()))
-    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO, q_initial)
+    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO)
     plant.Finalize()
     plant.SetDefaultPositions(arm, q_initial)
     # The rendered model follows q; the plant is not in the diagram: the systems
@@ -134,8 +138,7 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     integrator = builder.AddNamedSystem("velocity_integrator", Integrator(q_initial))
     dynamic_plant = None
     if dynamic:
-        # Parsed in the same order, the arm is the same model instance there.
-        dynamic_plant = _add_dynamic_plant(builder, X_WO, q_initial, time_step, pd_gains)
+        dynamic_plant = _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd)
         desired_state = builder.AddNamedSystem("desired_state", Multiplexer([6, 6]))
         builder.Connect(integrator.get_output_port(), desired_state.get_input_port(0))
         builder.Connect(desired_state.get_output_port(),
@@ -160,7 +163,7 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         desired_position=integrator.get_output_port(), dynamic_plant=dynamic_plant)
 
 
-def _add_work_cell(plant, scene_graph, X_WO, q_initial):
+def _add_work_cell(plant, scene_graph, X_WO):
     """The arm, the floor and the plate in ``plant``, registered with
     ``scene_graph``; returns (plant, the arm's model instance)."""
     plant.RegisterAsSourceForSceneGraph(scene_graph)
@@ -171,15 +174,12 @@ def _add_work_cell(plant, scene_graph, X_WO, q_initial):
     return plant, arm
 
 
-def _add_dynamic_plant(builder, X_WO, q_initial, time_step, pd_gains):
-    """The discrete plant with PD-controlled joints and its contact-only SceneGraph,
-    in ``builder`` (module docstring)."""
+def _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd):
+    """The discrete plant with PD-controlled joints (gains kp, kd) and its
+    contact-only SceneGraph, in ``builder`` (module docstring). Parsed like the
+    rendered model, its arm has the same model instance index."""
     contact_scene_graph = builder.AddNamedSystem("contact_scene_graph", SceneGraph())
-    plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph,
-                                X_WO, q_initial)
-    gains = pd_gains or PdGains()
-    kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
-              for name in ("kp", "kd"))
+    plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph, X_WO)
     # Not GetJointActuatorIndices(arm): before Finalize it returns [] (drake-facts §2c).
     for i, index in enumerate(plant.GetJointActuatorIndices()):
         plant.get_mutable_joint_actuator(index).set_controller_gains(

@@ -42,7 +42,7 @@ import cv2
 import numpy as np
 
 from drake_vs.vision.blobs import any_color_mask, blobs_by_area, color_windows, search_windows
-from drake_vs.vision.colors import (  # noqa: F401 (the colours, here too)
+from drake_vs.vision.colors import (  # noqa: F401 (re-exported: disks.RED, …)
     BLUE, DEFAULT_COLORS, GREEN, RED, YELLOW, DiskColor)
 
 
@@ -71,7 +71,7 @@ class DiskDetections:
         return bool(np.all(self.found))
 
 
-def _as_rgb(rgb):
+def _checked_image(rgb):
     """The image, checked and contiguous; RGBA stays RGBA (OpenCV's RGB2HSV reads
     3 or 4 channels, and dropping alpha first cost 0.45 ms a 640×480 frame)."""
     rgb = np.asarray(rgb)
@@ -163,7 +163,7 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
     Returns:
         DiskDetections, in the order of ``colors``; never NaN.
     """
-    rgb = _as_rgb(rgb)
+    rgb = _checked_image(rgb)
     colors = tuple(colors)
     H, W = rgb.shape[:2]
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
