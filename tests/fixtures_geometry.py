@@ -8,9 +8,10 @@ rotation_from_theta_u, se3_exp, inverse_pose: checked on their own in test_spati
 it still does, so every test sees the same numbers as before."""
 
 import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
-from reference_math import pose_from_rpy
+from reference_math import expm_taylor, pose_from_rpy, twist_matrix
 
 # ------------------------------------------------------------ the feature tests
 
@@ -67,3 +68,25 @@ def fd_jacobian(f, X_CO, h=1e-6):
         minus = f(inverse_pose(se3_exp(v_c, -h)) @ X_CO)
         cols.append((plus - minus) / (2 * h))
     return np.stack(cols, axis=-1)
+
+
+# -------------------------------------------------- the layer-3 system tests
+
+# Shared by the tests of drake_vs.systems' systems (test_*_system.py): Drake-typed
+# poses, outputs evaluated by port name, and the body-twist exponential written out
+# with reference_math's Taylor series (not drake_vs.spatial's se3_exp).
+
+
+def body_twist_exp(twist, dt):
+    """exp(dt · [twist]) as a 4×4, twist = (v, ω), by reference_math's series."""
+    return expm_taylor(twist_matrix(np.asarray(twist, float) * dt))
+
+
+def rigid_transform(rpy, p):
+    """RigidTransform(RollPitchYaw(rpy), p)."""
+    return RigidTransform(RollPitchYaw(rpy), np.asarray(p, float))
+
+
+def eval_output(system, context, name):
+    """The value of ``system``'s output port ``name`` in ``context``."""
+    return system.GetOutputPort(name).Eval(context)
