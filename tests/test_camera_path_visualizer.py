@@ -5,6 +5,7 @@ What Meshcat holds is read back from its packed (msgpack) messages with the smal
 decoders below, so the drawn geometry is checked, not only the system's state.
 """
 
+import math
 import struct
 
 import cv2
@@ -272,3 +273,13 @@ def test_tube_mesh_surrounds_the_polyline_at_its_radius():
     npt.assert_allclose((rings[0] - kept[0]) @ direction, 0.0, atol=1e-15)
     empty_vertices, empty_faces = tube_mesh(path[:, :1], radius)
     assert empty_vertices.shape == (3, 0) and empty_faces.shape == (3, 0)
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(period=0.0), "period"), (dict(frustum_depth=-0.1), "frustum_depth"),
+    (dict(tube_radius=-1e-3), "tube_radius"), (dict(tube_radius=math.nan), "tube_radius")])
+def test_bad_arguments_raise(meshcat, kwargs, word):
+    arguments = dict(period=0.1)
+    arguments.update(kwargs)
+    with pytest.raises(ValueError, match=word):
+        CameraPathVisualizer(meshcat, CAMERA, **arguments)

@@ -19,6 +19,12 @@ def check_positive(name, value):
     return float(value)
 
 
+def check_non_negative(name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be ≥ 0 and finite, got {value!r}")
+    return float(value)
+
+
 def rigid_transform_value():
     return AbstractValue.Make(RigidTransform())
 

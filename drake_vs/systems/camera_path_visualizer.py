@@ -7,7 +7,8 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.reporting.meshcat_geometry import frustum_corners, tube_mesh
-from drake_vs.systems._ports import check_period, check_positive, rigid_transform_value
+from drake_vs.systems._ports import (
+    check_non_negative, check_period, check_positive, rigid_transform_value)
 
 # The path is a 4×N array: the sample times (row 0), then p_WC (rows 1–3).
 _EMPTY_PATH = np.zeros((4, 0))
@@ -71,10 +72,8 @@ class CameraPathVisualizer(LeafSystem):
         self._path = path.rstrip("/")
         self._color = color
         self._line_width = float(line_width)
-        if not (np.isfinite(tube_radius) and tube_radius >= 0):
-            raise ValueError(f"CameraPathVisualizer tube_radius must be ≥ 0, got "
-                             f"{tube_radius!r}")
-        self._tube_radius = float(tube_radius)
+        self._tube_radius = check_non_negative("CameraPathVisualizer tube_radius",
+                                               tube_radius)
         self._pose_port = self.DeclareAbstractInputPort("X_WC", rigid_transform_value())
         self._path_index = self.DeclareAbstractState(AbstractValue.Make(_EMPTY_PATH))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._Append)

@@ -12,7 +12,8 @@ from drake_vs.control.status import ServoStatus
 from drake_vs.control.switching import ServoLaw, SwitchingState, switching_step
 from drake_vs.features.points import point_interaction_matrix
 from drake_vs.interaction.analytic import PointInteractionEstimator
-from drake_vs.systems._ports import check_period, check_positive, rigid_transform_value
+from drake_vs.systems._ports import (
+    check_non_negative, check_period, check_positive, rigid_transform_value)
 
 _NOT_FINITE = (FloatingPointError, ValueError, np.linalg.LinAlgError)
 
@@ -28,9 +29,8 @@ class _PointServo(LeafSystem):
             raise ValueError(f"desired_features must hold ≥ 3 points (x, y), got {k} values")
         self._k, self._n = k, k // 2
         self._period = check_period("controller period", period)
-        if not convergence_threshold >= 0:
-            raise ValueError(f"convergence_threshold must be ≥ 0, got {convergence_threshold}")
-        self._threshold = float(convergence_threshold)
+        self._threshold = check_non_negative("convergence_threshold",
+                                             convergence_threshold)
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._Z_port = self.DeclareVectorInputPort("depths", self._n)
         self._visibility_port = self.DeclareVectorInputPort("visibility", self._n)

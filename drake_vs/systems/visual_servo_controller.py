@@ -1,7 +1,6 @@
 """The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), with the optional
 feed-forward −L̂⁺ ∂ê/∂t (34.31), sampled periodically."""
 
-import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -9,7 +8,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_vs.control.law import DEFAULT_RCOND
 from drake_vs.control.servo import servo_step
 from drake_vs.control.status import ServoStatus
-from drake_vs.systems._ports import check_period, check_positive
+from drake_vs.systems._ports import check_non_negative, check_period, check_positive
 
 
 class VisualServoController(LeafSystem):
@@ -63,15 +62,12 @@ class VisualServoController(LeafSystem):
             raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
         check_positive("gain", gain)
         self._period = check_period("controller period", period)
-        if not convergence_threshold >= 0:
-            raise ValueError(f"convergence_threshold must be ≥ 0, got {convergence_threshold}")
         k = int(num_features)
         self._k = k
-        self._convergence_threshold = float(convergence_threshold)
-        if not (math.isfinite(convergence_start_time) and convergence_start_time >= 0):
-            raise ValueError(f"convergence_start_time must be ≥ 0, got "
-                             f"{convergence_start_time!r}")
-        self._convergence_start_time = float(convergence_start_time)
+        self._convergence_threshold = check_non_negative("convergence_threshold",
+                                                         convergence_threshold)
+        self._convergence_start_time = check_non_negative("convergence_start_time",
+                                                          convergence_start_time)
         self._max_condition_number = float(max_condition_number)
         self._gain_index = self.DeclareNumericParameter(BasicVector([float(gain)]))
         self._s_port = self.DeclareVectorInputPort("features", k)

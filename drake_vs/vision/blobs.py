@@ -7,7 +7,7 @@ and V bounds, any hue), pools that mask 4× and labels the small image; each col
 is then segmented and labelled only in the windows around what was found
 (``search_windows``), and only in those where its hue occurs (``color_windows``).
 That gives exactly the components whole-frame labelling gives (a test holds it
-on cluttered images) in about a third of the time.
+on cluttered images) at a fraction of the cost.
 """
 
 import dataclasses
