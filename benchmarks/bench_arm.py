@@ -49,14 +49,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_vs.diagrams.arm_ibvs import (
-    _camera_config,
-    build,
-    load_scenario,
-    simulate,
-    teach,
-    validate,
-)
+from drake_vs.diagrams.arm_ibvs import build, load_scenario, resolve, simulate, teach
 from drake_vs.scenes.arm_station import AddArmStation
 from drake_vs.scenes.rgbd_camera import AddRgbdCamera
 from drake_vs.systems import FeatureDetector
@@ -90,10 +83,10 @@ class RenderOnly:
     """The kinematic station and the loop's RgbdSensor, nothing else."""
 
     def __init__(self, scenario):
-        r = validate(scenario)
+        r = resolve(scenario)
         builder = DiagramBuilder()
         station = AddArmStation(builder, X_WO=r.X_WO, q_initial=r.q_initial)
-        self.sensor = AddRgbdCamera(builder, _camera_config(scenario),
+        self.sensor = AddRgbdCamera(builder, r.camera_config,
                                     plant=station.plant, scene_graph=station.scene_graph)
         builder.ExportInput(station.velocity_command, "unused_velocity")
         self.diagram = builder.Build()
@@ -154,7 +147,7 @@ def count_detections(run):
 def physics_wall_per_sim_s(scenario, qs, repeats):
     """The dynamic station alone, its q̇ command replayed tick by tick (the finite
     differences of the loop's measured q), per simulated second."""
-    r = validate(scenario)
+    r = resolve(scenario)
     builder = DiagramBuilder()
     station = AddArmStation(builder, X_WO=r.X_WO, q_initial=r.q_initial,
                             dynamics="dynamic", time_step=scenario.time_step,
@@ -198,10 +191,11 @@ def main(steps, repeats):
                 # Loop and render-only in turn, so that both see the same load.
                 start = time.perf_counter()
                 if repeat == 0:  # The counting wrapper costs a call per frame.
-                    detections, (trace, summary) = count_detections(
-                        lambda: simulate(scenario, built))
+                    detections, result = count_detections(
+                        lambda: simulate(scenario, built=built))
                 else:
-                    trace, summary = simulate(scenario, built)
+                    result = simulate(scenario, built=built)
+                trace, summary = result.trace, result.summary
                 walls.append(time.perf_counter() - start)
                 if summary["status"] != "max_steps":
                     raise RuntimeError(f"the run stopped early: {summary['status']}")
@@ -212,7 +206,7 @@ def main(steps, repeats):
                 first_frames.append(times[0])
                 frames.extend(times[1:])
             if detector_s is None:
-                detector_s = detector_frame_s(built[1]["camera"], images)
+                detector_s = detector_frame_s(built.camera, images)
             loop = statistics.median(walls) / sim_s
             render_only = statistics.median(render_walls) / sim_s
             detector = detector_s * len(qs) / sim_s
@@ -244,10 +238,10 @@ def main(steps, repeats):
 def profile(steps, top=30):
     scenario = arm_scenario((640, 480), "dynamic", steps)
     built = build(scenario, taught=teach(scenario))
-    simulate(scenario, built)  # Warm (imports, first-call costs).
+    simulate(scenario, built=built)  # Warm (imports, first-call costs).
     profiler = cProfile.Profile()
     profiler.enable()
-    simulate(scenario, built)
+    simulate(scenario, built=built)
     profiler.disable()
     stats = pstats.Stats(profiler)
     stats.sort_stats("cumulative").print_stats(top)

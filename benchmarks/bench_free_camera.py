@@ -23,10 +23,10 @@ from pydrake.systems.analysis import Simulator
 
 from drake_vs.control.law import pseudo_inverse
 from drake_vs.control.servo import servo_step
-from drake_vs.diagrams._free_camera_schemes import SCHEMES
 from drake_vs.diagrams.free_camera import build, load_scenario, simulate
 from drake_vs.features.points import project_points
 from drake_vs.interaction.analytic import PointInteractionEstimator
+from drake_vs.loops import scheme_configs
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
 
 DIAGRAMS = pathlib.Path(__file__).resolve().parents[1] / "diagrams"
@@ -35,7 +35,7 @@ REPEATS = 5
 
 def step_times_us(scenario):
     """Per-step wall times (µs) of the closed loop over REPEATS runs of the scenario."""
-    diagram = build(scenario)
+    diagram = build(scenario).diagram
     times = []
     for _ in range(REPEATS):
         simulator = Simulator(diagram)
@@ -50,7 +50,7 @@ def step_times_us(scenario):
 
 def whole_run_step_us(scenario):
     """Wall time of one Simulator.AdvanceTo over the whole run, per control step."""
-    diagram = build(scenario)
+    diagram = build(scenario).diagram
     per_step = []
     for _ in range(REPEATS):
         simulator = Simulator(diagram)
@@ -62,11 +62,11 @@ def whole_run_step_us(scenario):
 
 
 def traced_step_us(scenario):
-    diagram = build(scenario)
+    built = build(scenario)
     per_step = []
     for _ in range(REPEATS):
         start = time.perf_counter()
-        trace, _ = simulate(scenario, diagram)
+        trace = simulate(scenario, built=built).trace
         per_step.append((time.perf_counter() - start) / len(trace))
     return 1e6 * statistics.median(per_step)
 
@@ -77,7 +77,7 @@ def math_step_us(scenario, n=2000):
     X_CO = scenario.X_CO_initial.GetDeterministicValue().GetAsMatrix4()
     s_star, Z_star = project_points(
         scenario.X_CO_desired.GetDeterministicValue().GetAsMatrix4(), p_OP)
-    estimator = PointInteractionEstimator(scenario.interaction, s_star, Z_star)
+    estimator = PointInteractionEstimator(scenario.scheme.interaction, s_star, Z_star)
     times = []
     for _ in range(n):
         start = time.perf_counter()
@@ -101,13 +101,14 @@ def main():
     print(f"free_camera_ibvs_traced_step_us: {traced_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_math_us: {math_step_us(tutorial):.1f}")
     # Every other scheme from its YAML (the tutorial start, or its own).
-    for scheme in SCHEMES:
-        path = DIAGRAMS / f"free_camera_{scheme}.yaml"
-        if scheme == "ibvs_points" or not path.exists():
+    for config in scheme_configs.SCHEME_CONFIGS:
+        path = DIAGRAMS / f"free_camera_{config.name}.yaml"
+        if config.name == "ibvs_points" or not path.exists():
             continue
         scenario = load_scenario(filename=path)
         scenario.max_steps = 648
-        print(f"free_camera_{scheme}_step_us: {np.median(step_times_us(scenario)):.1f}")
+        print(f"free_camera_{config.name}_step_us: "
+              f"{np.median(step_times_us(scenario)):.1f}")
 
 
 if __name__ == "__main__":

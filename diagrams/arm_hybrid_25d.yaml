@@ -2,7 +2,7 @@
 # homography between the current and the taught image of the disks (34.4.1, 34.6).
 # The start, goal and camera as in arm_ibvs.yaml (the demo).
 diagram: arm_ibvs
-scheme: hybrid_25d
+scheme: !Hybrid25dHomography {}
 dynamics: dynamic
 time_step: 2.0e-3
 gain: 3.0

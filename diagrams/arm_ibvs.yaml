@@ -7,7 +7,7 @@
 diagram: arm_ibvs
 dynamics: dynamic
 time_step: 2.0e-3
-interaction: current
+scheme: !IbvsPoints {interaction: current}
 gain: 3.0
 period: 0.03333333333333333
 max_steps: 300

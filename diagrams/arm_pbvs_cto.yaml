@@ -3,7 +3,7 @@
 # model) or toward the pose PnP finds in the taught image (taught).
 # The start, goal and camera as in arm_ibvs.yaml (the demo).
 diagram: arm_ibvs
-scheme: pbvs_cto
+scheme: !PbvsCto {}
 dynamics: dynamic
 time_step: 2.0e-3
 desired_features: model

@@ -1,9 +1,9 @@
-"""The chapter's kinematic closed loop: a free-flying camera servoing on four points.
+"""The chapter's kinematic closed loop: a free-flying camera servoing on a target's
+points, with any scheme (``scheme: !IbvsPoints {...}``, ``!PbvsCto {}``, …).
 
-camera → projector → (interaction estimator | pose features) → controller → camera,
-for the schemes ``ibvs_points`` (any L̂ mode), ``pbvs_cto`` (34.23) and
-``pbvs_cstar_tc`` (34.25). Load a scenario with ``load_scenario`` (YAML), build it with
-``build``, run it with ``simulate`` or, writing trace, summary and plots, ``run``.
+point projector (exact, no rendering) → scheme → law → FreeFlyingCamera → projector.
+``load_scenario`` reads a YAML, ``build`` returns a BuiltLoop, ``simulate`` a
+RunResult, ``run`` writes trace, summary, plots and a Meshcat recording.
 """
 
 import dataclasses
@@ -11,26 +11,32 @@ import math
 
 import numpy as np
 from pydrake.common.schema import Transform
+from pydrake.geometry import Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_vs.camera_model import PinholeCamera
-from drake_vs.diagrams._scenario import (
-    check_finite_pose,
-    check_positive_number,
+from drake_vs.checks import check_integer, check_positive, check_shape, check_transform
+from drake_vs.loops import (
+    AddFreeCamera,
+    AddPointSensor,
+    AddServoScheme,
+    BuiltLoop,
+    ExportLoopOutputs,
+    Goal,
+    RunResult,
+    ServoSettings,
     check_points_visible,
-    check_servo_fields,
-    load_scenario_file,
+    depth_limit,
+    run_and_write,
+    run_servo_loop,
+    scheme_configs,
+    summarize_run,
 )
-from drake_vs.features.points import project_points
-from drake_vs.diagrams._free_camera_schemes import SCHEMES
-from drake_vs.diagrams._schemes import add_controller
-from drake_vs.diagrams._servo_run import run_servo_loop
-from drake_vs.reporting.trace import write_summary
-from drake_vs.systems import FreeFlyingCamera, PointProjector
-
+from drake_vs.systems import CameraPathVisualizer
 
 _SQUARE = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]]
+_TARGET_COLOR = Rgba(0.9, 0.1, 0.1, 1.0)
 
 
 @dataclasses.dataclass
@@ -42,204 +48,152 @@ class CameraIntrinsics:
     fov_y_deg: float = 60.0
 
     def Build(self):
-        return PinholeCamera.FromFovY(self.width, self.height, self.fov_y_deg)
+        check_integer("camera.width", self.width, minimum=1)
+        check_integer("camera.height", self.height, minimum=1)
+        check_positive("camera.fov_y_deg", self.fov_y_deg)
+        try:
+            return PinholeCamera.FromFovY(self.width, self.height, self.fov_y_deg)
+        except ValueError as e:
+            raise ValueError(f"camera: {e}") from None
 
 
 @dataclasses.dataclass
-class Scenario:
+class Scenario(ServoSettings):
     """A free-flying camera scenario (see diagrams/free_camera_*.yaml).
 
-    Poses: X_CO_* are the target in the camera frame (ᶜM_o); the world frame is the
-    initial camera frame unless X_WC_initial says otherwise. A run stops when
-    ‖e‖ < stop_error (``converged``), after max_steps steps (``max_steps``), when a
-    feature is lost (``features_lost``) or when a depth exceeds
-    divergence_depth_ratio × the largest initial or desired depth, or a value
-    stops being finite (``diverged``). ``scheme`` is one of
-    ``_free_camera_schemes.SCHEMES``; ``interaction`` (the L̂ mode) applies to the
-    image-feature schemes (``ibvs_*``); ``X_LR`` is the right camera of the stereo
-    rig in the (left) camera frame, for ``ibvs_stereo``; ``gain_vz``, ``gain_wz``
-    are λ_vz, λ_ωz of ``partitioned``; ``gamma_I``, ``gamma_P`` the thresholds of
-    ``switching``; ``planned_duration`` T > 0 makes ``ibvs_points`` follow a
-    planned s*(t) from s(0) to s* in T seconds (34.5.3).
+    The servo fields (``scheme``, ``gain``, ``period``, ``max_steps``,
+    ``stop_error``, ``divergence_depth_ratio``) are ServoSettings'. Poses: X_CO_*
+    are the target in the camera frame (ᶜM_o); the world frame is the initial
+    camera frame unless X_WC_initial says otherwise. ``max_linear_speed`` and
+    ``max_angular_speed`` saturate the applied twist (.inf: none).
     """
 
     diagram: str = "free_camera"
-    scheme: str = "ibvs_points"
-    interaction: str = "current"
-    gain: float = 0.5
-    period: float = 0.04
-    max_steps: int = 1000
-    stop_error: float = 1e-6
     target_points: list[list[float]] = dataclasses.field(
         default_factory=lambda: [list(p) for p in _SQUARE])
     X_CO_initial: Transform = dataclasses.field(default_factory=Transform)
     X_CO_desired: Transform = dataclasses.field(default_factory=Transform)
     X_WC_initial: Transform = dataclasses.field(default_factory=Transform)
     camera: CameraIntrinsics = dataclasses.field(default_factory=CameraIntrinsics)
-    X_LR: Transform = dataclasses.field(
-        default_factory=lambda: Transform(translation=[0.1, 0.0, 0.0]))
-    gain_vz: float = 0.5
-    gain_wz: float = 0.5
-    gamma_I: float = 1.0
-    gamma_P: float = 4.0
-    planned_duration: float = 0.0
     max_linear_speed: float = math.inf
     max_angular_speed: float = math.inf
-    divergence_depth_ratio: float = 20.0
 
 
-def load_scenario(*, filename=None, data=None):
-    """Loads a Scenario from a YAML file or string."""
-    return load_scenario_file(Scenario, filename=filename, data=data)
+load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
 
 
 @dataclasses.dataclass
-class _Resolved:
-    """The scenario as the build needs it, validated."""
+class Setup:
+    """The scenario resolved for the build: validated, poses as RigidTransforms."""
 
     p_OP: np.ndarray
     X_CO_initial: RigidTransform
     X_CdO: RigidTransform
     X_WC_initial: RigidTransform
     camera: PinholeCamera
-    X_LR: np.ndarray
 
 
-def validate(scenario):
-    """Checks every field; raises ValueError naming the first bad one."""
-    check_servo_fields(scenario, "free_camera")
-    if scenario.scheme not in SCHEMES:
-        raise ValueError(f"scheme: unknown {scenario.scheme!r}; expected one of "
-                         f"{tuple(SCHEMES)}")
-    for name in ("gain_vz", "gain_wz", "gamma_I", "gamma_P"):
-        check_positive_number(name, getattr(scenario, name))
-    if not (isinstance(scenario.planned_duration, (int, float))
-            and 0 <= scenario.planned_duration < math.inf):
-        raise ValueError(f"planned_duration: must be ≥ 0 s, got {scenario.planned_duration!r}")
-    if scenario.planned_duration > 0 and scenario.scheme != "ibvs_points":
-        raise ValueError("planned_duration: feature planning is for scheme ibvs_points")
-    for name in ("max_linear_speed", "max_angular_speed"):
-        value = getattr(scenario, name)
-        if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
-            raise ValueError(f"{name}: must be positive (or .inf), got {value!r}")
-    try:
-        p_OP = np.array(scenario.target_points, dtype=float)
-    except ValueError:
-        raise ValueError("target_points: every point needs 3 coordinates") from None
-    if p_OP.ndim != 2 or p_OP.shape[1] != 3:
-        raise ValueError(f"target_points: expected a list of [x, y, z], got shape {p_OP.shape}")
-    if scenario.scheme == "ibvs_points" and p_OP.shape[0] < 3:
+def resolve(scenario):
+    """Checks every field once; raises ValueError naming the first bad one."""
+    scenario.ValidateServoSettings("free_camera")
+    check_positive("max_linear_speed", scenario.max_linear_speed, allow_inf=True)
+    check_positive("max_angular_speed", scenario.max_angular_speed, allow_inf=True)
+    p_OP = check_shape("target_points", scenario.target_points, (None, 3))
+    if (isinstance(scenario.scheme, scheme_configs.IbvsPoints) and len(p_OP) < 3):
         raise ValueError(f"target_points: IBVS of 6 dof needs at least 3 points "
-                         f"(k ≥ 6 features), got {p_OP.shape[0]}")
-    if not np.all(np.isfinite(p_OP)):
-        raise ValueError("target_points: values must be finite")
-    try:
-        camera = scenario.camera.Build()
-    except ValueError as e:
-        raise ValueError(f"camera: {e}") from None
-    X_CO_initial = check_finite_pose("X_CO_initial", scenario.X_CO_initial)
-    X_CdO = check_finite_pose("X_CO_desired", scenario.X_CO_desired)
-    X_WC_initial = check_finite_pose("X_WC_initial", scenario.X_WC_initial)
+                         f"(k ≥ 6 features), got {len(p_OP)}")
+    camera = scenario.camera.Build()
+    X_CO_initial = check_transform("X_CO_initial", scenario.X_CO_initial)
+    X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
+    X_WC_initial = check_transform("X_WC_initial", scenario.X_WC_initial)
     check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), p_OP, camera)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), p_OP, camera)
-    X_LR = check_finite_pose("X_LR", scenario.X_LR).GetAsMatrix4()
-    return _Resolved(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera, X_LR)
+    return Setup(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera)
 
 
-def build(scenario):
-    """Returns the closed-loop Diagram of ``scenario``.
+def build(scenario, *, meshcat=None):
+    """Returns the BuiltLoop of ``scenario``.
 
-    Exported outputs: ``camera_twist``, ``applied_camera_twist``, ``status``,
-    ``error``, ``features`` (the scheme's s), ``desired_features``,
-    ``condition_number``, ``X_WC``, ``X_CO``, ``image_points`` (the projected
-    target points, normalised), ``depths``, ``visibility``.
+    The diagram exports ExportLoopOutputs' outputs (``camera_twist``, ``status``,
+    ``error``, ``features``, ``desired_features``, ``condition_number`` where the
+    law has an L̂, ``X_CO``, ``X_WC``, ``image_points`` (the projected target
+    points, normalised), ``depths``, ``visibility``) and ``applied_camera_twist``.
+
+    Args:
+        scenario: a Scenario.
+        meshcat: a ``pydrake.geometry.Meshcat`` to draw the target, the camera's
+            frustum and its path in, or None.
     """
-    r = validate(scenario)
-    X_WO = r.X_WC_initial.multiply(r.X_CO_initial)
+    setup = resolve(scenario)
+    goal = Goal.FromModel(setup.p_OP, setup.X_CdO, setup.X_CO_initial)
+    X_WO = setup.X_WC_initial.multiply(setup.X_CO_initial)
     builder = DiagramBuilder()
-    camera = builder.AddNamedSystem("camera", FreeFlyingCamera(
-        period=scenario.period, X_WC_initial=r.X_WC_initial,
-        max_linear_speed=scenario.max_linear_speed,
-        max_angular_speed=scenario.max_angular_speed))
-    projector = builder.AddNamedSystem("projector", PointProjector(
-        p_OP=r.p_OP, X_WO=X_WO, camera=r.camera))
-    builder.Connect(camera.GetOutputPort("X_WC"), projector.GetInputPort("X_WC"))
-
-    scheme = SCHEMES[scenario.scheme](builder, scenario, r, projector)
-    features, desired = scheme.features, scheme.desired_features
-    controller = add_controller(builder, scenario, scheme,
-                                projector.GetOutputPort("visibility"))
-    builder.Connect(controller.GetOutputPort("camera_twist"),
-                    camera.GetInputPort("camera_twist"))
-
-    for port in (controller.GetOutputPort("camera_twist"),
-                 camera.GetOutputPort("applied_camera_twist"),
-                 controller.GetOutputPort("status"), controller.GetOutputPort("error")):
-        builder.ExportOutput(port, port.get_name())
-    builder.ExportOutput(features, "features")
-    builder.ExportOutput(desired, "desired_features")
-    builder.ExportOutput(scheme.condition_number, "condition_number")
-    for name, port in scheme.extra_outputs.items():
-        builder.ExportOutput(port, name)
-    builder.ExportOutput(camera.GetOutputPort("X_WC"), "X_WC")
-    builder.ExportOutput(projector.GetOutputPort("X_CO"), "X_CO")
-    builder.ExportOutput(projector.GetOutputPort("features"), "image_points")
-    builder.ExportOutput(projector.GetOutputPort("depths"), "depths")
-    builder.ExportOutput(projector.GetOutputPort("visibility"), "visibility")
+    camera = AddFreeCamera(builder, period=scenario.period,
+                           X_WC_initial=setup.X_WC_initial,
+                           max_linear_speed=scenario.max_linear_speed,
+                           max_angular_speed=scenario.max_angular_speed)
+    X_WC = camera.GetOutputPort("X_WC")
+    projector, measurements = AddPointSensor(
+        builder, p_OP=setup.p_OP, X_WO=X_WO, camera=setup.camera, X_WC=X_WC)
+    scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
+                                 measurements=measurements,
+                                 camera_twist_input=camera.GetInputPort("camera_twist"))
+    ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
+                      X_CO=measurements.X_CO, X_WC=X_WC, extra={
+                          "applied_camera_twist":
+                              camera.GetOutputPort("applied_camera_twist")})
+    view = None
+    if meshcat is not None:
+        view = _add_meshcat(builder, meshcat, setup, X_WO, X_WC, scenario.period)
     diagram = builder.Build()
-    diagram.set_name(f"free_camera_{scenario.scheme}")
-    return diagram
+    diagram.set_name(f"free_camera_{scenario.scheme.name}")
+    return BuiltLoop(
+        diagram=diagram, setup=setup, goal=goal, X_CdO=setup.X_CdO, camera=setup.camera,
+        depth_limit=depth_limit(scenario, goal.Z_initial, goal.Z_star),
+        title=_title(scenario), view=view)
 
 
-def simulate(scenario, diagram=None):
-    """Runs the loop sample by sample (see ``run_servo_loop`` for the row
-    convention and the stop rules). Returns (Trace, summary dict)."""
-    r = validate(scenario)
-    diagram = diagram or build(scenario)
-    _, Z_initial = project_points(r.X_CO_initial.GetAsMatrix4(), r.p_OP)
-    s_desired, Z_desired = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
-    desired_pixels = r.camera.normalized_to_pixel(s_desired.reshape(-1, 2))
-    trace, outcome = run_servo_loop(
-        diagram, period=scenario.period, max_steps=scenario.max_steps,
-        camera=r.camera, desired_pixels=desired_pixels,
-        depth_limit=scenario.divergence_depth_ratio * max(Z_initial.max(), Z_desired.max()))
-    e_norm = trace["e_norm"]
-    depths = trace[[f"Z{i}" for i in range(r.p_OP.shape[0])]]
-    summary = {
-        "diagram": scenario.diagram, "scheme": scenario.scheme,
-        "interaction": scenario.interaction if scenario.scheme == "ibvs_points" else None,
-        "status": outcome, "steps": len(trace), "final_time": float(trace["t"][-1]),
-        "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
-        "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
-        "min_depth": float(depths.min()), "max_depth": float(depths.max()),
-    }
-    return trace, summary
+def _title(scenario):
+    interaction = getattr(scenario.scheme, "interaction", None)
+    return scenario.scheme.name + (f" ({interaction})" if interaction else "")
+
+
+def _add_meshcat(builder, meshcat, setup, X_WO, X_WC, period):
+    """Draws the target points and outline; records the camera's frustum and path.
+    Returns the viewer's (eye, target) in the world."""
+    p_WP = X_WO.multiply(setup.p_OP.T)
+    for i, p in enumerate(p_WP.T):
+        meshcat.SetObject(f"/target/point{i}", Sphere(0.01), _TARGET_COLOR)
+        meshcat.SetTransform(f"/target/point{i}", RigidTransform(p))
+    meshcat.SetLine("/target/outline", np.hstack([p_WP, p_WP[:, :1]]), 2.0,
+                    _TARGET_COLOR)
+    CameraPathVisualizer.AddToBuilder(builder, meshcat, X_WC, setup.camera,
+                                      period=period, frustum_depth=0.1,
+                                      tube_radius=0.004, path_redraw_period=0.5)
+    centre = p_WP.mean(axis=1)
+    start = setup.X_WC_initial.translation()
+    # From beside and behind the start camera, so the path and target both show.
+    eye = start + 1.5 * (start - centre) + np.array([0.6, -0.6, 0.3])
+    return eye, centre
+
+
+def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
+    """Runs the loop sample by sample (``run_servo_loop`` gives the row
+    convention and the stop rules). Returns a RunResult."""
+    built = built or build(scenario)
+    run = run_servo_loop(
+        built.diagram, period=scenario.period, max_steps=scenario.max_steps,
+        camera=built.camera, depth_limit=built.depth_limit,
+        desired_pixels=built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2)),
+        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook)
+    interaction = getattr(scenario.scheme, "interaction", None)
+    summary = {"diagram": scenario.diagram, "scheme": scenario.scheme.name,
+               "interaction": interaction, **summarize_run(run)}
+    return RunResult(run.trace, summary)
 
 
 def run(scenario, out_dir, *, meshcat=False):
-    """Simulates ``scenario`` and writes trace.csv, summary.json and plots.png into
-    ``out_dir``. Returns the summary."""
-    import os
-    import time
-
-    from drake_vs.reporting.plots import plot_servo_run
-
-    if meshcat:
-        raise ValueError("--meshcat: the free_camera loop has no 3-D scene to draw;"
-                         " its plots.png shows the camera path")
-    os.makedirs(out_dir, exist_ok=True)
-    start = time.perf_counter()
-    trace, summary = simulate(scenario)
-    summary["wall_time_s"] = time.perf_counter() - start
-    trace.write_csv(os.path.join(out_dir, "trace.csv"))
-    write_summary(os.path.join(out_dir, "summary.json"), summary)
-    r = validate(scenario)
-    s_star, _ = project_points(r.X_CdO.GetAsMatrix4(), r.p_OP)
-    plot_servo_run(
-        trace, desired_pixels=r.camera.normalized_to_pixel(s_star.reshape(-1, 2)),
-        image_size=(r.camera.width, r.camera.height), X_CdO=r.X_CdO.GetAsMatrix4(),
-        path=os.path.join(out_dir, "plots.png"),
-        title=f"{scenario.scheme}"
-        + (f" ({scenario.interaction})" if scenario.scheme == "ibvs_points" else "")
-        + f": {summary['status']} after {summary['steps']} steps")
-    return summary
+    """Simulates ``scenario`` and writes trace.csv, summary.json, plots.png and
+    meshcat.html into ``out_dir``; with ``meshcat=True`` the scene is also served
+    live while it runs. Returns the summary."""
+    return run_and_write(scenario, out_dir, build=build, simulate=simulate, live=meshcat)

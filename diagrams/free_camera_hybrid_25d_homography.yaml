@@ -1,7 +1,7 @@
 # 2.5-D visual servoing (34.4.1) from the ViSP tutorial start, s = (x, y, log Z/Z*,
 # θu) of the target's centre, with ᶜ*R_c and Z/Z* from the homography of the points.
 diagram: free_camera
-scheme: hybrid_25d_homography
+scheme: !Hybrid25dHomography {}
 gain: 0.5
 period: 0.04
 max_steps: 1000

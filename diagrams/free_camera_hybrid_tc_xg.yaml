@@ -1,7 +1,7 @@
 # The hybrid scheme of [40] (34.4.1) from the tutorial start: s = (ᶜ*t_c, x_g,
 # θu_z); the camera moves on a straight line and x_g too.
 diagram: free_camera
-scheme: hybrid_tc_xg
+scheme: !HybridTcXg {}
 gain: 0.5
 period: 0.04
 max_steps: 1000

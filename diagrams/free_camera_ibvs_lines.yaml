@@ -1,7 +1,6 @@
 # IBVS on the image lines (ρ, θ) of the square's four edges (34.2.7).
 diagram: free_camera
-scheme: ibvs_lines
-interaction: current
+scheme: !IbvsLines {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1000

@@ -2,8 +2,7 @@
 # control four dof: the start is parallel to the target (moved and turned 40° about
 # the optical axis), the case they can reach. A square would leave α undefined.
 diagram: free_camera
-scheme: ibvs_moments
-interaction: current
+scheme: !IbvsMoments {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1000

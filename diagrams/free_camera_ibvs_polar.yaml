@@ -1,7 +1,6 @@
 # IBVS on cylindrical (ρ, θ) image points (34.16), from the tutorial start.
 diagram: free_camera
-scheme: ibvs_polar
-interaction: current
+scheme: !IbvsPolar {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1000

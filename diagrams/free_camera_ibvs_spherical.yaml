@@ -1,7 +1,6 @@
 # IBVS on the points' projections onto the unit sphere (34.2.8).
 diagram: free_camera
-scheme: ibvs_spherical
-interaction: current
+scheme: !IbvsSpherical {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1000

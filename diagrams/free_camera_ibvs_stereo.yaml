@@ -1,7 +1,6 @@
 # Stereo IBVS (34.2.5): the points in both cameras of a rig with a 10 cm baseline.
 diagram: free_camera
-scheme: ibvs_stereo
-interaction: current
+scheme: !IbvsStereo {interaction: current, X_LR: {translation: [0.1, 0, 0]}}
 gain: 0.5
 period: 0.04
 max_steps: 1000
@@ -9,4 +8,3 @@ stop_error: 1.0e-6
 target_points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]
 X_CO_initial: {translation: [0.15, -0.1, 1.0], rotation: !AngleAxis {angle_deg: 51.96152422706632, axis: [0.19245008972987526, -0.19245008972987526, 0.9622504486493763]}}
 X_CO_desired: {translation: [0, 0, 0.75]}
-X_LR: {translation: [0.1, 0, 0]}

@@ -1,8 +1,7 @@
 # IBVS on (uZ, vZ, Z) of each point [41], normalised: the points in the camera
 # frame (in pixels the least-squares weighting has local minima for planar targets).
 diagram: free_camera
-scheme: ibvs_uvz
-interaction: current
+scheme: !IbvsUvz {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1500

@@ -1,10 +1,8 @@
 # The partitioned scheme (34.4.2) from the ViSP tutorial start: ω_z from the angle α
 # of the longest desired segment, v_z from the polygon's area, v_xy from the points.
 diagram: free_camera
-scheme: partitioned
+scheme: !Partitioned {gain_vz: 0.5, gain_wz: 0.5}
 gain: 0.5
-gain_vz: 0.5
-gain_wz: 0.5
 period: 0.04
 max_steps: 1000
 stop_error: 1.0e-6

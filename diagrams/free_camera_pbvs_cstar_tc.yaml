@@ -1,6 +1,6 @@
 # The ViSP tutorial case (shared/reference/visp/README.md): θu = (10°, −10°, 50°).
 diagram: free_camera
-scheme: pbvs_cstar_tc
+scheme: !PbvsCstarTc {}
 gain: 0.5
 period: 0.04
 max_steps: 1000

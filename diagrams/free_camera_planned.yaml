@@ -1,9 +1,7 @@
 # Feature trajectory planning (34.5.3): IBVS toward a min-jerk s*(t) from s(0) to
 # s* in 4 s, with the feed-forward L̂⁺ ṡ*; from the ViSP tutorial start.
 diagram: free_camera
-scheme: ibvs_points
-interaction: current
-planned_duration: 4.0
+scheme: !IbvsPoints {interaction: current, planned_duration: 4.0}
 gain: 0.5
 period: 0.04
 max_steps: 1000

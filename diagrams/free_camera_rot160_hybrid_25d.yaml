@@ -1,6 +1,6 @@
 # Fig. 34.14's case: a 160° rotation about the optical axis, scheme hybrid_25d.
 diagram: free_camera
-scheme: hybrid_25d
+scheme: !Hybrid25d {}
 gain: 0.5
 period: 0.04
 max_steps: 1500

@@ -1,7 +1,6 @@
 # Fig. 34.14's case: a 160° rotation about the optical axis, scheme ibvs_polar.
 diagram: free_camera
-scheme: ibvs_polar
-interaction: current
+scheme: !IbvsPolar {interaction: current}
 gain: 0.5
 period: 0.04
 max_steps: 1500

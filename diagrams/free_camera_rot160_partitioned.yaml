@@ -1,6 +1,6 @@
 # Fig. 34.14's case: a 160° rotation about the optical axis, scheme partitioned.
 diagram: free_camera
-scheme: partitioned
+scheme: !Partitioned {}
 gain: 0.5
 period: 0.04
 max_steps: 1500

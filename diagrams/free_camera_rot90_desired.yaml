@@ -1,7 +1,6 @@
 # Section 34.2.3: a pure 90° rotation about the optical axis (Fig. 34.5).
 diagram: free_camera
-scheme: ibvs_points
-interaction: desired
+scheme: !IbvsPoints {interaction: desired}
 gain: 0.5
 period: 0.04
 max_steps: 1000

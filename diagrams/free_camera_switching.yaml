@@ -3,11 +3,8 @@
 # A 160° turn about the optical axis (Fig. 34.14): ½θ² = 3.9 at the start, so
 # IBVS starts, begins to retreat, and PBVS takes over.
 diagram: free_camera
-scheme: switching
-interaction: current
+scheme: !Switching {gamma_I: 1.0, gamma_P: 4.0, interaction: current}
 gain: 0.5
-gamma_I: 1.0
-gamma_P: 4.0
 period: 0.04
 max_steps: 1500
 stop_error: 1.0e-6

@@ -1,7 +1,6 @@
-# The ViSP tutorial case (shared/reference/visp/README.md): θu = (10°, −10°, 50°).
+# The ViSP tutorial case (tests/data/visp/ibvs4_tutorial_current.csv): θu = (10°, −10°, 50°).
 diagram: free_camera
-scheme: ibvs_points
-interaction: current  # current | desired | mean
+scheme: !IbvsPoints {interaction: current}  # interaction: current, desired or mean (34.2.2)
 gain: 0.5
 period: 0.04
 max_steps: 1000

@@ -8,6 +8,8 @@ import dataclasses
 
 import numpy as np
 
+from drake_vs.checks import check_finite, check_integer, check_positive
+
 # Drake documents pixel (0, 0)'s centre at (u, v) = (0, 0), but RenderEngineVtk draws
 # pixel (i, j) where the model puts (i + 0.5, j + 0.5) (measured in
 # tests/test_rgbd_camera.py; Drake PR #10190 discusses the misalignment). Add this to
@@ -33,13 +35,16 @@ class PinholeCamera:
     center_y: float
 
     def __post_init__(self):
-        for name in ("width", "height", "focal_x", "focal_y"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"PinholeCamera.{name} must be positive, got {value}")
+        # Stored converted (plain int / float); frozen, hence object.__setattr__.
+        for name in ("width", "height"):
+            object.__setattr__(self, name, check_integer(
+                f"PinholeCamera.{name}", getattr(self, name), minimum=1))
+        for name in ("focal_x", "focal_y"):
+            object.__setattr__(self, name, check_positive(
+                f"PinholeCamera.{name}", getattr(self, name)))
         for name in ("center_x", "center_y"):
-            if not np.isfinite(getattr(self, name)):
-                raise ValueError(f"PinholeCamera.{name} must be finite")
+            object.__setattr__(self, name, check_finite(
+                f"PinholeCamera.{name}", getattr(self, name)))
 
     @staticmethod
     def FromCameraInfo(info):
@@ -55,13 +60,21 @@ class PinholeCamera:
         """Builds the model the way Drake's ``CameraInfo(width, height, fov_y)`` does."""
         from pydrake.systems.sensors import CameraInfo
 
-        for name, value in (("width", width), ("height", height)):
-            if not (value == int(value) and value > 0):
-                raise ValueError(f"camera {name} must be a positive integer, got {value}")
-        if not (0.0 < fov_y_deg < 180.0):
-            raise ValueError(f"camera fov_y_deg must be in (0, 180), got {fov_y_deg}")
+        width = check_integer("width", width, minimum=1)
+        height = check_integer("height", height, minimum=1)
+        fov_y_deg = check_finite("fov_y_deg", fov_y_deg)
+        if not 0.0 < fov_y_deg < 180.0:
+            raise ValueError(f"fov_y_deg: must be in (0, 180) degrees, got {fov_y_deg!r}")
         return PinholeCamera.FromCameraInfo(
-            CameraInfo(int(width), int(height), np.radians(fov_y_deg)))
+            CameraInfo(width, height, np.radians(fov_y_deg)))
+
+    def Miscalibrated(self, intrinsics_error):
+        """The intrinsics a miscalibrated detector is given: f_x, f_y, c_u, c_v
+        each × (1 + ``intrinsics_error``)."""
+        scale = 1.0 + check_finite("intrinsics_error", intrinsics_error)
+        return dataclasses.replace(
+            self, focal_x=self.focal_x * scale, focal_y=self.focal_y * scale,
+            center_x=self.center_x * scale, center_y=self.center_y * scale)
 
     def ToCameraInfo(self):
         """Returns the equivalent ``pydrake.systems.sensors.CameraInfo``."""

@@ -216,6 +216,16 @@ def inverse_pose(X_AB):
     return homogeneous(R_BA, -(R_BA @ X_AB[..., :3, 3, None])[..., 0])
 
 
+def pose_error(X_AB, X_AC):
+    """(‖p_AB − p_AC‖ [m], the angle of R_BC [rad]) between two 4×4 poses of
+    frames B and C in the same frame A: how far B is from where C is."""
+    X_AB = np.asarray(X_AB, dtype=float)
+    X_AC = np.asarray(X_AC, dtype=float)
+    R_BC = np.swapaxes(X_AB[..., :3, :3], -1, -2) @ X_AC[..., :3, :3]
+    angle = np.linalg.norm(theta_u_from_rotation(R_BC), axis=-1)
+    return np.linalg.norm(X_AB[..., :3, 3] - X_AC[..., :3, 3], axis=-1), angle
+
+
 def se3_exp(v_c, dt):
     """Returns the 4×4 exp(dt · v̂_c): the displacement of a frame moving with the
     constant body twist v_c = (v, ω) for dt seconds.

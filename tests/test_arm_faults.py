@@ -9,9 +9,9 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
-from conftest import DIAGRAMS
 from drake_vs.control.status import ServoStatus
 from drake_vs.diagrams import arm_ibvs
+from drake_vs.loops import scheme_configs as sc
 from drake_vs.scenes.arm import (
     VIPER850_POSITION_LOWER,
     VIPER850_POSITION_UPPER,
@@ -19,6 +19,7 @@ from drake_vs.scenes.arm import (
 )
 from drake_vs.scenes.arm_station import AddArmStation
 from drake_vs.scenes.camera_ik import solve_camera_ik
+from fixtures_paths import DIAGRAMS
 
 SCENARIO = DIAGRAMS / "arm_ibvs.yaml"
 Q = [f"q{i}" for i in range(1, 7)]
@@ -51,9 +52,10 @@ def test_disks_leaving_the_view_stop_the_arm():
     q = np.array(VIPER850_Q_READY)
     q[5] += math.radians(120)
     scenario = _scenario(
-        interaction="desired", q_initial=list(q), max_steps=40,
+        scheme=sc.IbvsPoints(interaction="desired"), q_initial=list(q), max_steps=40,
         X_CO_desired=_pose("X_CO_desired", [0, 0, 0.35], [180, 0, 0]).X_CO_desired)
-    trace, summary = arm_ibvs.simulate(scenario, stop_when_lost=False)
+    result = arm_ibvs.simulate(scenario, stop_when_lost=False)
+    trace, summary = result.trace, result.summary
     assert summary["status"] == "features_lost"
     lost = np.flatnonzero(trace["status"] == ServoStatus.FEATURES_LOST)
     assert 0 < lost[0] < 30
@@ -75,8 +77,12 @@ def test_goal_beyond_a_joint_limit_stops_at_the_limit():
     scenario.q_initial = list(q)
     scenario.X_CO_desired = _pose("X_CO_desired", [0, 0, 0.55], [180, 0, 10]).X_CO_desired
     taught = arm_ibvs.teach(scenario)
-    assert math.degrees(taught["q_desired"][5]) < -365  # The goal is past the limit.
-    trace, summary = arm_ibvs.simulate(scenario, arm_ibvs.build(scenario, taught=taught))
+    assert math.degrees(taught.q_desired[5]) < -365  # The goal is past the limit.
+    built = arm_ibvs.build(scenario, taught=taught)
+    assert built.setup.taught is taught
+    result = arm_ibvs.simulate(scenario, built=built)
+    trace, summary = result.trace, result.summary
+    np.testing.assert_array_equal(summary["q_desired"], taught.q_desired)
     q_trace = trace[Q]
     assert all(_within_limits(row) for row in q_trace)
     # The arm went to the limit (and stopped there) rather than stopping early.
@@ -109,9 +115,11 @@ def _far_plate_scenario(**fields):
 def test_unreachable_goal_through_the_elbow_singularity_stays_bounded(damped):
     scenario = _far_plate_scenario(
         damping=0.05 if damped else 0.0, singular_threshold=0.05 if damped else 0.0)
-    diagram, info = built = arm_ibvs.build(scenario)
-    assert info["q_desired"] is None  # Unreachable: IK does not converge.
-    trace, summary = arm_ibvs.simulate(scenario, built)
+    built = arm_ibvs.build(scenario)
+    assert built.setup.taught.q_desired is None  # Unreachable: IK does not converge.
+    result = arm_ibvs.simulate(scenario, built=built)
+    trace, summary = result.trace, result.summary
+    assert summary["q_desired"] is None
     assert summary["status"] == "max_steps"
     assert np.all(np.isfinite(trace.data))
     q_trace = trace[Q]

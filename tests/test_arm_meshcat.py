@@ -9,9 +9,9 @@ import shutil
 import numpy as np
 import pytest
 
-from conftest import DIAGRAMS, REPO
 from drake_vs.cli import main
 from drake_vs.reporting.browser import find_chromium, meshcat_scene_report, screenshot_html
+from fixtures_paths import DIAGRAMS, REPO
 
 SCREENSHOT = REPO / "outputs" / "tests" / "arm_meshcat.png"
 ARM_BODIES = ("base_link", "link1", "link2", "link3", "link4", "link5", "link6")
@@ -36,9 +36,11 @@ def test_run_writes_every_output(run_dir):
         assert (run_dir / name).stat().st_size > 0
         assert summary["outputs"][name] == str(run_dir / name)
     for key in ("status", "steps", "final_error", "final_pixel_error_rms",
-                "final_pose_error_mm", "final_pose_error_deg"):
+                "final_pose_error_mm", "final_pose_error_deg", "min_depth", "max_depth"):
         assert key in summary
     assert summary["status"] == "converged"
+    assert (summary["scheme"], summary["interaction"]) == ("ibvs_points", "current")
+    assert summary["dynamics"] == "kinematic"
     header = (run_dir / "trace.csv").read_text().splitlines()[0].split(",")
     assert {"pixel_error_rms", "q1", "q6"} <= set(header)
     html = (run_dir / "meshcat.html").read_text()

@@ -96,6 +96,8 @@ def test_dynamic_arm_is_stopped_by_the_floor_the_kinematic_one_passes_through():
     (dict(q_initial=[0.0] * 5), "q_initial"),
     (dict(q_initial=[np.nan] * 6), "q_initial"),
     (dict(dynamics="dynamic", time_step=-1e-3), "time_step"),
+    (dict(dynamics="dynamic", time_step=np.inf), "time_step"),
+    (dict(dynamics="dynamic", pd_gains=PdGains(kp=[np.nan] * 6)), "kp"),
     (dict(dynamics="dynamic", pd_gains=PdGains(kp=[1.0, 2.0])), "kp"),
     (dict(dynamics="dynamic", pd_gains=PdGains(kd=[-1.0])), "kd"),
 ])

@@ -1,26 +1,32 @@
 """The scenario layer (diagrams/free_camera.py): bad scenarios are refused by
-``build`` with a ValueError naming the field, and bad runs end cleanly."""
+``load_scenario`` or ``build`` with a ValueError naming the field (a scheme
+config's as ``scheme.<field>``), and bad runs end cleanly."""
 
 import copy
 import dataclasses
 import math
-import pathlib
+import re
 
 import numpy as np
 import pytest
+from pydrake.common.schema import Transform
 from pydrake.systems.sensors import CameraInfo
 
+from drake_vs.diagrams.arm_ibvs import load_scenario as arm_load_scenario
 from drake_vs.diagrams.free_camera import (
     CameraIntrinsics,
     build,
     load_scenario,
     simulate,
 )
+from drake_vs.loops import scheme_configs as sc
+from fixtures_paths import DIAGRAMS
 
-ROOT = pathlib.Path(__file__).parents[1]
-TUTORIAL = ROOT / "diagrams" / "free_camera_tutorial.yaml"
-ROT180_CURRENT = ROOT / "diagrams" / "free_camera_rot180_current.yaml"
-ROT90_DESIRED = ROOT / "diagrams" / "free_camera_rot90_desired.yaml"
+TUTORIAL = DIAGRAMS / "free_camera_tutorial.yaml"
+ROT180_CURRENT = DIAGRAMS / "free_camera_rot180_current.yaml"
+ROT90_DESIRED = DIAGRAMS / "free_camera_rot90_desired.yaml"
+# The tutorial's scheme line, which the YAML cases below rewrite.
+TUTORIAL_SCHEME = "scheme: !IbvsPoints {interaction: current}"
 
 V_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
 
@@ -36,9 +42,22 @@ def _with_translation(transform, translation):
 
 
 def _assert_build_refuses(scenario, field):
-    with pytest.raises(ValueError, match=rf"\b{field}\b") as info:
+    with pytest.raises(ValueError, match=rf"\b{re.escape(field)}\b") as info:
         build(scenario)
     return str(info.value)
+
+
+def _assert_yaml_refused(text, field):
+    """The YAML ``text`` is refused, when loaded or built, naming ``field``."""
+    with pytest.raises(ValueError, match=rf"\b{re.escape(field)}\b") as info:
+        build(load_scenario(data=text))
+    return str(info.value)
+
+
+def _tutorial_with_scheme(scheme_line):
+    text = TUTORIAL.read_text()
+    assert TUTORIAL_SCHEME in text
+    return text.replace(TUTORIAL_SCHEME, scheme_line)
 
 
 # ------------------------------------------------------------------ the baseline
@@ -46,19 +65,21 @@ def _assert_build_refuses(scenario, field):
 
 def test_tutorial_builds():
     scenario = _tutorial()
-    assert scenario.scheme == "ibvs_points" and scenario.interaction == "current"
-    diagram = build(scenario)
+    assert scenario.scheme == sc.IbvsPoints(
+        interaction="current", depth="measured", planned_duration=0.0)
+    assert scenario.scheme.name == "ibvs_points"
+    built = build(scenario)
     for name in ("camera_twist", "status", "error", "features", "X_CO", "visibility"):
-        diagram.GetOutputPort(name)
+        built.diagram.GetOutputPort(name)
+    assert built.goal.s_star.shape == (8,) and built.goal.Z_star.shape == (4,)
+    np.testing.assert_allclose(built.goal.Z_star, 0.75)
+    assert (built.camera.width, built.camera.height) == (640, 480)
 
 
 # ------------------------------------------------------------------ one bad field each
 
 
 @pytest.mark.parametrize("field, value", [
-    ("scheme", "ibvs_ellipses"),
-    ("scheme", ""),
-    ("interaction", "median"),
     ("gain", 0.0),
     ("gain", -1.0),
     ("gain", math.nan),
@@ -73,15 +94,60 @@ def test_tutorial_builds():
     ("max_linear_speed", 0.0),
     ("max_angular_speed", -1.0),
     ("divergence_depth_ratio", 0.0),
-    ("gain_vz", 0.0),
-    ("gain_wz", -0.5),
-    ("gamma_I", math.nan),
-    ("gamma_P", -1.0),
-    ("planned_duration", -1.0),
-    ("planned_duration", math.inf),
 ])
 def test_bad_scalar_field(field, value):
     _assert_build_refuses(dataclasses.replace(_tutorial(), **{field: value}), field)
+
+
+@pytest.mark.parametrize("scheme, field", [
+    (sc.IbvsPoints(interaction="median"), "scheme.interaction"),
+    (sc.IbvsPoints(depth="sonar"), "scheme.depth"),
+    (sc.IbvsPoints(planned_duration=-1.0), "scheme.planned_duration"),
+    (sc.IbvsPoints(planned_duration=math.inf), "scheme.planned_duration"),
+    (sc.IbvsPoints(planned_duration=math.nan), "scheme.planned_duration"),
+    (sc.Partitioned(gain_vz=0.0), "scheme.gain_vz"),
+    (sc.Partitioned(gain_wz=-0.5), "scheme.gain_wz"),
+    (sc.Partitioned(gain_vz=math.inf), "scheme.gain_vz"),
+    (sc.Switching(gamma_I=math.nan), "scheme.gamma_I"),
+    (sc.Switching(gamma_P=-1.0), "scheme.gamma_P"),
+    (sc.Switching(interaction="median"), "scheme.interaction"),
+    (sc.IbvsPolar(interaction="nearest"), "scheme.interaction"),
+    (sc.IbvsSpherical(interaction=""), "scheme.interaction"),
+    (sc.IbvsUvz(interaction="median"), "scheme.interaction"),
+    (sc.IbvsLines(interaction="median"), "scheme.interaction"),
+    (sc.IbvsMoments(interaction="median"), "scheme.interaction"),
+    (sc.IbvsStereo(interaction="median"), "scheme.interaction"),
+    (sc.IbvsStereo(X_LR=Transform(translation=[math.nan, 0.0, 0.0])), "scheme.X_LR"),
+])
+def test_bad_scheme_config_field(scheme, field):
+    message = _assert_build_refuses(dataclasses.replace(_tutorial(), scheme=scheme),
+                                    field)
+    assert message.startswith(field + ":"), message
+
+
+@pytest.mark.parametrize("scheme", ["ibvs_points", "ibvs_ellipses", "", None])
+def test_scheme_that_is_not_a_scheme_config(scheme):
+    message = _assert_build_refuses(dataclasses.replace(_tutorial(), scheme=scheme),
+                                    "scheme")
+    assert message.startswith("scheme: expected a scheme config"), message
+
+
+def test_old_scheme_names_get_the_tag_they_mean_now():
+    # The arm's old hybrid_25d was the homography one; the free camera's is not.
+    arm = "diagram: arm_ibvs\nscheme: hybrid_25d\n"
+    with pytest.raises(ValueError, match=r"!Hybrid25dHomography \{\}"):
+        arm_load_scenario(data=arm)
+    with pytest.raises(ValueError, match=r"!Hybrid25d \{\}"):
+        load_scenario(data="diagram: free_camera\nscheme: hybrid_25d\n")
+
+
+def test_unknown_field_of_a_scheme_config_names_the_scheme():
+    with pytest.raises(ValueError, match=r"scheme\.planned_duration: !PbvsCto has no "
+                                         r"field 'planned_duration' \(its fields: none\)"):
+        load_scenario(data="diagram: free_camera\nscheme: !PbvsCto {planned_duration: 2}\n")
+    with pytest.raises(ValueError, match=r"scheme\.gain: !Partitioned has no field "
+                                         r"'gain' \(its fields: gain_vz, gain_wz\)"):
+        load_scenario(data="diagram: free_camera\nscheme: !Partitioned {gain: 2}\n")
 
 
 @pytest.mark.parametrize("points", [
@@ -107,7 +173,7 @@ def test_nan_target_points_from_yaml():
 def test_two_points_are_enough_to_build_pbvs():
     # The 3-point minimum is IBVS's; a PBVS scheme on the same points builds.
     scenario = dataclasses.replace(
-        _tutorial(), scheme="pbvs_cto",
+        _tutorial(), scheme=sc.PbvsCto(),
         target_points=[[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]])
     build(scenario)
 
@@ -174,26 +240,95 @@ def test_bad_camera_from_yaml():
     assert "width" in message
 
 
-def test_planning_is_refused_for_schemes_it_does_not_apply_to():
-    _assert_build_refuses(
-        dataclasses.replace(_tutorial(), scheme="pbvs_cto", planned_duration=2.0),
-        "planned_duration")
+@pytest.mark.parametrize("tag", ["PbvsCto", "Partitioned", "IbvsPolar", "Hybrid25d"])
+def test_planning_is_refused_for_schemes_it_does_not_apply_to(tag):
+    # Only !IbvsPoints has a planned_duration: elsewhere it is an unknown key.
+    _assert_yaml_refused(_tutorial_with_scheme(f"scheme: !{tag} {{planned_duration: 2.0}}"),
+                         "planned_duration")
 
 
-@pytest.mark.parametrize("replace", [
-    ("gain: 0.5", "gain: 0"), ("gain: 0.5", "gain: -1"), ("gain: 0.5", "gain: .nan"),
-    ("period: 0.04", "period: 0"), ("period: 0.04", "period: -0.04"),
-    ("period: 0.04", "period: .nan"), ("max_steps: 1000", "max_steps: 0"),
-    ("stop_error: 1.0e-6", "stop_error: -1"),
-    ("interaction: current", "interaction: nearest"),
-    ("scheme: ibvs_points", "scheme: ibvs_photometric"),
+@pytest.mark.parametrize("old, new, field", [
+    ("gain: 0.5", "gain: 0", "gain"), ("gain: 0.5", "gain: -1", "gain"),
+    ("gain: 0.5", "gain: .nan", "gain"),
+    ("period: 0.04", "period: 0", "period"), ("period: 0.04", "period: -0.04", "period"),
+    ("period: 0.04", "period: .nan", "period"),
+    ("max_steps: 1000", "max_steps: 0", "max_steps"),
+    ("stop_error: 1.0e-6", "stop_error: -1", "stop_error"),
+    (TUTORIAL_SCHEME, "scheme: !IbvsPoints {interaction: nearest}", "scheme.interaction"),
+    (TUTORIAL_SCHEME, "scheme: !IbvsPoints {depth: sonar}", "scheme.depth"),
+    (TUTORIAL_SCHEME, "scheme: !IbvsPoints {planned_duration: -1}",
+     "scheme.planned_duration"),
+    (TUTORIAL_SCHEME, "scheme: !Partitioned {gain_vz: 0}", "scheme.gain_vz"),
+    (TUTORIAL_SCHEME, "scheme: !Partitioned {gain_wz: .nan}", "scheme.gain_wz"),
+    (TUTORIAL_SCHEME, "scheme: !Switching {gamma_I: -1}", "scheme.gamma_I"),
+    (TUTORIAL_SCHEME, "scheme: !Switching {gamma_P: 0}", "scheme.gamma_P"),
+    (TUTORIAL_SCHEME, "scheme: !IbvsStereo {X_LR: {translation: [.nan, 0, 0]}}",
+     "scheme.X_LR"),
+    (TUTORIAL_SCHEME, "scheme: !IbvsPhotometric {}", "scheme"),
 ])
-def test_bad_field_from_yaml(replace):
-    old, new = replace
+def test_bad_field_from_yaml(old, new, field):
     text = TUTORIAL.read_text()
     assert old in text
-    field = new.split(":")[0]
-    _assert_build_refuses(load_scenario(data=text.replace(old, new)), field)
+    _assert_yaml_refused(text.replace(old, new), field)
+
+
+# Each field that moved from the top level into a scheme config, a valid value for
+# it there, and the tag the refusal points to.
+MOVED_FIELDS = [
+    ("interaction", "mean", "IbvsPoints"),
+    ("depth", "desired", "IbvsPoints"),
+    ("planned_duration", "4.0", "IbvsPoints"),
+    ("gain_vz", "0.5", "Partitioned"),
+    ("gain_wz", "0.5", "Partitioned"),
+    ("gamma_I", "1.0", "Switching"),
+    ("gamma_P", "4.0", "Switching"),
+    ("X_LR", "{translation: [0.1, 0, 0]}", "IbvsStereo"),
+]
+
+
+@pytest.mark.parametrize("field, value, tag", MOVED_FIELDS)
+def test_top_level_field_that_moved_into_the_scheme_is_refused(field, value, tag):
+    text = TUTORIAL.read_text() + f"{field}: {value}\n"
+    with pytest.raises(ValueError, match=rf"'{re.escape(field)}'") as info:
+        load_scenario(data=text)
+    message = str(info.value)
+    assert "scheme" in message and f"!{tag}" in message, message
+
+
+@pytest.mark.parametrize("field, value, tag", MOVED_FIELDS)
+def test_moved_field_is_accepted_in_its_scheme_config(field, value, tag):
+    # The counterpart: the same field and value where it lives now load and build.
+    scenario = load_scenario(data=_tutorial_with_scheme(f"scheme: !{tag} {{{field}: {value}}}"))
+    assert type(scenario.scheme).__name__ == tag
+    build(scenario)
+
+
+def test_top_level_moved_field_is_refused_from_a_file(tmp_path):
+    path = tmp_path / "old.yaml"
+    path.write_text(TUTORIAL.read_text() + "gamma_P: 4.0\n")
+    with pytest.raises(ValueError, match="'gamma_P'") as info:
+        load_scenario(filename=path)
+    assert str(path) in str(info.value) and "scheme" in str(info.value)
+
+
+@pytest.mark.parametrize("config", sc.SCHEME_CONFIGS, ids=lambda c: c.name)
+def test_scheme_given_by_its_old_name_is_refused(config):
+    with pytest.raises(ValueError, match=r"\bscheme\b") as info:
+        load_scenario(data=_tutorial_with_scheme(f"scheme: {config.name}"))
+    # The message points to the tag that replaces the name.
+    assert f"!{config.__name__}" in str(info.value)
+
+
+@pytest.mark.parametrize("line", ["scheme: !Foo {}", "scheme: !ibvs_points {}",
+                                  "scheme: !IbvsPoint {}"])
+def test_unknown_scheme_tag_is_refused(line):
+    with pytest.raises(ValueError, match=r"\bscheme\b"):
+        load_scenario(data=_tutorial_with_scheme(line))
+
+
+def test_unknown_key_in_a_scheme_config():
+    with pytest.raises(ValueError, match="gian_vz"):
+        load_scenario(data=_tutorial_with_scheme("scheme: !Partitioned {gian_vz: 0.5}"))
 
 
 def test_unknown_yaml_key():
@@ -228,7 +363,8 @@ def _points_inside(trace):
 
 
 def _check_features_lost_run(scenario):
-    trace, summary = simulate(scenario)
+    result = simulate(scenario)
+    trace, summary = result.trace, result.summary
     assert summary["status"] == "features_lost"
     inside = _points_inside(trace)
     assert not inside[-1], "the run stopped without a point leaving the image"
@@ -255,14 +391,15 @@ def test_large_rotation_with_desired_interaction_loses_features():
     text = text.replace(old, "X_CO_initial: {translation: [0.3, 0, 0.75],"
                              " rotation: !AngleAxis {angle_deg: 150,")
     scenario = load_scenario(data=text)
-    assert scenario.interaction == "desired"
+    assert scenario.scheme == sc.IbvsPoints(interaction="desired")
     build(scenario)  # valid at the start
     _check_features_lost_run(scenario)
 
 
 def test_rot180_current_ends_cleanly_without_inducing_rotation():
     scenario = load_scenario(filename=ROT180_CURRENT)
-    trace, summary = simulate(scenario)
+    result = simulate(scenario)
+    trace, summary = result.trace, result.summary
     assert summary["status"] in ("diverged", "max_steps")
     assert not np.any(np.isnan(trace.data))
     assert len(trace) >= 2

@@ -100,6 +100,7 @@ def test_contains_normalized_at_the_borders():
 @pytest.mark.parametrize("kwargs", [
     dict(width=0), dict(height=-3), dict(focal_x=-1.0), dict(focal_y=0.0),
     dict(focal_x=np.nan), dict(focal_y=np.inf), dict(center_x=np.nan), dict(center_y=np.inf),
+    dict(width=640.5), dict(height=True), dict(focal_x="500"), dict(center_x=None),
 ])
 def test_invalid_parameters(kwargs):
     params = dict(width=640, height=480, focal_x=500.0, focal_y=500.0,

@@ -17,7 +17,8 @@ from pydrake.geometry import Meshcat, MeshcatParams
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, PortDataType
-from pydrake.systems.primitives import ConstantValueSource
+from pydrake.systems.primitives import ConstantValueSource, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.reporting.browser import find_chromium, meshcat_scene_report, screenshot_html
@@ -126,6 +127,38 @@ def test_add_to_builder_connects_the_pose(meshcat):
     npt.assert_array_equal(vis.GetPath(vis.GetMyContextFromRoot(context))[1],
                            X_WC.translation()[:, None])
     meshcat.Delete("/test_b")
+
+
+def test_path_redraw_period_redraws_the_path_every_n_ticks_and_forced(meshcat):
+    # A moving camera stepped by a Simulator at period 0.1 with a 0.3 s redraw:
+    # the periodic publishes at ticks 0, 3, 6 draw the path; the others only move
+    # the frustum; a final ForcedPublish draws all of it.
+    builder = DiagramBuilder()
+    line = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(
+        [0.0, 1.0], np.array([[0.0, 1.0], [0.0, 0.0], [0.5, 0.5]]))))
+
+    class Pose(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._p = self.DeclareVectorInputPort("p", 3)
+            self.DeclareAbstractOutputPort(
+                "X_WC", lambda: AbstractValue.Make(RigidTransform()),
+                lambda c, o: o.set_value(RigidTransform(self._p.Eval(c))))
+
+    pose = builder.AddSystem(Pose())
+    builder.Connect(line.get_output_port(), pose.get_input_port())
+    vis = CameraPathVisualizer.AddToBuilder(
+        builder, meshcat, pose.get_output_port(), CAMERA, period=0.1,
+        path="/test_r/camera", path_redraw_period=0.3)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.75)  # Publishes at ticks 0 … 7; the last redraw at 6.
+    drawn = _packed_positions(meshcat, vis.trajectory_path)
+    npt.assert_allclose(drawn[0], [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6], atol=1e-6)
+    npt.assert_allclose(_packed_matrix(meshcat, vis.frustum_path)[0, 3], 0.7, atol=1e-12)
+    simulator.get_system().ForcedPublish(simulator.get_context())
+    npt.assert_allclose(_packed_positions(meshcat, vis.trajectory_path)[0],
+                        [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75], atol=1e-6)
+    meshcat.Delete("/test_r")
 
 
 # ------------------------------------------------------------------ (b) frustum geometry
@@ -276,7 +309,8 @@ def test_tube_mesh_surrounds_the_polyline_at_its_radius():
 
 
 @pytest.mark.parametrize("kwargs, word", [
-    (dict(period=0.0), "period"), (dict(frustum_depth=-0.1), "frustum_depth"),
+    (dict(period=0.0), "period"), (dict(period=math.inf), "period"),
+    (dict(frustum_depth=-0.1), "frustum_depth"),
     (dict(tube_radius=-1e-3), "tube_radius"), (dict(tube_radius=math.nan), "tube_radius")])
 def test_bad_arguments_raise(meshcat, kwargs, word):
     arguments = dict(period=0.1)

@@ -51,6 +51,10 @@ def test_ports():
         FeatureDetector(camera=None)
     with pytest.raises(ValueError):
         FeatureDetector(camera=CAMERA, min_area_px=0)
+    for name, value in (("min_area_px", np.nan), ("max_aspect", -6.0),
+                        ("max_aspect", np.inf), ("depth_radius_px", 0.0)):
+        with pytest.raises(ValueError, match=f"^FeatureDetector {name}: "):
+            FeatureDetector(camera=CAMERA, **{name: value})
 
 
 def test_features_are_normalised_centroids():

@@ -2,6 +2,7 @@
 interpretation of the L̂ choices (34.2.3), the laws applied row by row for the
 schemes without a reference trace here, and the CLI outputs."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -9,21 +10,26 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import DIAGRAMS, REPO
 from drake_vs.diagrams.free_camera import load_scenario, simulate
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
 from fixtures_geometry import GAIN, SQUARE
+from fixtures_paths import DIAGRAMS, REPO
 from reference_math import L_points
 
 TWIST = ["vx", "vy", "vz", "wx", "wy", "wz"]
 POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
 
 
-def _run(name, **changes):
+def _run(name, scheme_changes=None, **changes):
+    """Simulates a shipped scenario with some fields (and some of its scheme
+    config's, ``scheme_changes``) changed; returns (trace, summary)."""
     scenario = load_scenario(filename=DIAGRAMS / name)
     for key, value in changes.items():
         setattr(scenario, key, value)
-    return simulate(scenario)
+    if scheme_changes:
+        scenario.scheme = dataclasses.replace(scenario.scheme, **scheme_changes)
+    result = simulate(scenario)
+    return result.trace, result.summary
 
 
 def _desired_points():
@@ -35,6 +41,7 @@ def _desired_points():
 def test_rotation_90_geometric_interpretation(mode):
     trace, summary = _run(f"free_camera_rot90_{mode}.yaml")
     assert summary["status"] == "converged"
+    assert summary["scheme"] == "ibvs_points" and summary["interaction"] == mode
     z = trace["X_CO_z"]
     linear_speed = np.linalg.norm(trace[["vx", "vy", "vz"]], axis=1)
     if mode == "current":  # The camera retreats along the optical axis.
@@ -60,7 +67,8 @@ def test_rotation_180_current_induces_no_rotation():
 
 @pytest.mark.parametrize("mode", ["desired", "mean"])
 def test_tutorial_other_modes_apply_their_law_each_row(mode):
-    trace, summary = _run("free_camera_tutorial.yaml", interaction=mode)
+    trace, summary = _run("free_camera_tutorial.yaml",
+                          scheme_changes={"interaction": mode})
     assert summary["status"] == "converged"
     s_star, Z_star = _desired_points()
     L_star = L_points(s_star, Z_star)
@@ -116,12 +124,19 @@ def test_cli_writes_trace_summary_and_plots(tmp_path):
     assert (out / "plots.png").stat().st_size > 20_000
 
 
-def test_cli_reports_a_bad_scenario_cleanly(tmp_path):
+@pytest.mark.parametrize("old, new, named", [
+    ("scheme: !IbvsPoints {interaction: current}", "scheme: !IbvsBanana {}", "scheme"),
+    ("scheme: !IbvsPoints {interaction: current}", "scheme: ibvs_points", "scheme"),
+    ("scheme: !IbvsPoints {interaction: current}", "interaction: current", "interaction"),
+])
+def test_cli_reports_a_bad_scenario_cleanly(tmp_path, old, new, named):
+    text = (DIAGRAMS / "free_camera_tutorial.yaml").read_text()
+    assert old in text
     bad = tmp_path / "bad.yaml"
-    bad.write_text((DIAGRAMS / "free_camera_tutorial.yaml").read_text()
-                   .replace("scheme: ibvs_points", "scheme: ibvs_banana"))
+    bad.write_text(text.replace(old, new))
     result = subprocess.run(
         [sys.executable, "-m", "drake_vs", "run", str(bad), "--out", str(tmp_path / "o")],
         cwd=REPO, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
-    assert "scheme" in result.stderr and "Traceback" not in result.stderr
+    assert named in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "o").exists()

@@ -7,10 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from conftest import DIAGRAMS
 from drake_vs.cli import main
 from drake_vs.diagrams.free_camera import load_scenario, simulate
+from drake_vs.loops import scheme_configs as sc
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
+from fixtures_paths import DIAGRAMS
 
 POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
 SCENARIOS = sorted(p.name for p in DIAGRAMS.glob("free_camera_*.yaml"))
@@ -24,10 +25,12 @@ ENDS = {"free_camera_rot180_current.yaml": "diverged",
 
 
 def _run(name, **changes):
+    """Simulates a shipped scenario with some fields changed; (trace, summary)."""
     scenario = load_scenario(filename=DIAGRAMS / name)
     for key, value in changes.items():
         setattr(scenario, key, value)
-    return simulate(scenario)
+    result = simulate(scenario)
+    return result.trace, result.summary
 
 
 def _poses(trace):
@@ -51,6 +54,9 @@ def test_every_scheme_runs_from_its_yaml_with_the_cli(name, tmp_path):
     assert main(["run", str(DIAGRAMS / name), "--out", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["status"] == ENDS.get(name, "converged"), summary
+    scheme = load_scenario(filename=DIAGRAMS / name).scheme
+    assert summary["scheme"] == scheme.name
+    assert summary["interaction"] == getattr(scheme, "interaction", None)
     assert (tmp_path / "plots.png").stat().st_size > 10_000
     assert (tmp_path / "trace.csv").stat().st_size > 0
 
@@ -107,6 +113,12 @@ def test_rotation_of_160_deg_about_the_optical_axis(name, depth_range):
     assert summary["max_depth"] / 0.75 <= high + 1e-9
     if name == "free_camera_rot160_ibvs_points.yaml":
         assert summary["max_depth"] / 0.75 > 5.0
+    # The laws of their own (partitioned, switching) have no single L̂ to report.
+    condition = trace["condition_number"]
+    if name in ("free_camera_switching.yaml", "free_camera_rot160_partitioned.yaml"):
+        assert np.all(np.isnan(condition))
+    elif name == "free_camera_rot160_ibvs_points.yaml":
+        assert np.all(np.isfinite(condition)) and np.all(condition >= 1.0)
 
 
 def test_switching_reports_its_active_law_and_switches_to_pbvs():
@@ -135,8 +147,10 @@ def test_planned_trajectory_starts_at_s0_and_is_tracked():
 def test_polar_features_make_a_90_deg_turn_a_pure_rotation(mode):
     # 34.2.6: in (ρ, θ) a rotation about the optical axis changes θ alone, so every
     # L̂ choice commands ω_z only — unlike Cartesian points (34.2.3).
-    trace, summary = _run("free_camera_rot90_" + mode + ".yaml", scheme="ibvs_polar")
+    trace, summary = _run("free_camera_rot90_" + mode + ".yaml",
+                          scheme=sc.IbvsPolar(interaction=mode))
     assert summary["status"] == "converged"
+    assert summary["scheme"] == "ibvs_polar" and summary["interaction"] == mode
     v = trace[["vx", "vy", "vz", "wx", "wy"]]
     assert np.abs(v).max() < 1e-12
     assert np.abs(trace["wz"]).max() > 0.1

@@ -203,7 +203,8 @@ def test_camera_bad_period(period):
 
 
 @pytest.mark.parametrize("name", ["max_linear_speed", "max_angular_speed"])
-@pytest.mark.parametrize("value", [0.0, -1.0, math.nan])
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, -math.inf, True, "1.0"])
 def test_camera_bad_speed_limit(name, value):
     with pytest.raises(ValueError, match=name):
         FreeFlyingCamera(period=PERIOD, **{name: value})
+    FreeFlyingCamera(period=PERIOD, **{name: math.inf})  # inf: no limit

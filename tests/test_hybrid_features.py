@@ -195,3 +195,22 @@ def test_25d_pure_rotation_of_160_degrees_about_the_optical_axis():
     k = np.arange(len(poses))
     npt.assert_allclose(theta, np.radians(160) * (1 - GAIN * PERIOD) ** k,
                         rtol=1e-10, atol=1e-15)
+
+
+def test_homography_reference_centroid_depth_and_normal_away_from_the_camera():
+    from drake_vs.features.hybrid import homography_reference
+    from drake_vs.features.points import project_points
+
+    # A square parallel to the image plane at Z = 0.6, off-centre.
+    p_OP = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
+    X_CdO = np.eye(4)
+    X_CdO[:3, 3] = [0.05, -0.02, 0.6]
+    s_star, Z_star = project_points(X_CdO, p_OP)
+    for sign in (1.0, -1.0):  # The hint's sign does not matter: it is oriented.
+        ref = homography_reference(s_star, Z_star, sign * np.array([0.0, 0.0, 1.0]))
+        np.testing.assert_allclose([ref.x_star, ref.y_star], [0.05 / 0.6, -0.02 / 0.6],
+                                   atol=1e-15)
+        assert ref.Z_star == pytest.approx(0.6, abs=1e-15)
+        # Away from the camera: n · (ray to the reference point) > 0.
+        assert ref.n_star_hint @ [ref.x_star, ref.y_star, 1.0] > 0
+        np.testing.assert_array_equal(ref.n_star_hint, [0.0, 0.0, 1.0])

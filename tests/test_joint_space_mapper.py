@@ -281,6 +281,25 @@ def test_direct_mode():
                          mode="sideways")
 
 
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(damping=-0.1), "damping"), (dict(damping=np.nan), "damping"),
+    (dict(singular_threshold=np.inf), "singular_threshold"),
+    (dict(singular_threshold=-1e-3), "singular_threshold"),
+    (dict(joint_limit_gain=-1.0), "joint_limit_gain"),
+    (dict(joint_limit_gain=np.nan), "joint_limit_gain"),
+    (dict(position_limit_time_constant=0.0), "position_limit_time_constant"),
+    (dict(position_limit_time_constant=np.inf), "position_limit_time_constant"),
+    (dict(mode="sideways"), "mode"),
+    (dict(mode="direct", num_features=0, gain=1.0), "num_features"),
+    (dict(mode="direct", num_features=6.0, gain=1.0), "num_features"),
+    (dict(mode="direct", num_features=6, gain=0.0), "gain"),
+])
+def test_bad_arguments_are_refused_by_name(kwargs, word):
+    plant, arm, camera, _ = _six_dof()
+    with pytest.raises(ValueError, match=rf"^{word}: "):
+        JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm, **kwargs)
+
+
 def test_closed_loop_with_an_integrator_moves_the_camera_by_the_twist():
     plant, arm, camera, joints = _six_dof()
     v_c = np.array([0.02, -0.01, 0.03, 0.05, -0.04, 0.06])

@@ -2,7 +2,7 @@
 
 import re
 
-from conftest import REPO
+from fixtures_paths import REPO
 
 
 def test_readme_example_converges(capsys):

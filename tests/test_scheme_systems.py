@@ -115,3 +115,33 @@ def test_trajectory_source_outputs_the_plan_and_its_feed_forward():
     npt.assert_allclose(speed, 1.875 * (S_STAR - S) / 2.0, atol=1e-12)
     with pytest.raises(TypeError):
         FeatureTrajectorySource(trajectory=None)
+
+
+def _switching(**kwargs):
+    arguments = dict(desired_features=S_STAR, desired_depths=Z_STAR, X_CdO=X_CdO,
+                     gain=0.5, gamma_I=1e-3, gamma_P=1e-3, period=0.04)
+    arguments.update(kwargs)
+    return SwitchingController(**arguments)
+
+
+def _partitioned_with(**kwargs):
+    arguments = dict(desired_features=S_STAR, gain=0.5, gain_vz=0.3, gain_wz=0.7,
+                     period=0.04)
+    arguments.update(kwargs)
+    return PartitionedController(**arguments)
+
+
+@pytest.mark.parametrize("make, kwargs, word", [
+    (_partitioned_with, dict(period=0.0), "PartitionedController period"),
+    (_partitioned_with, dict(period=math.inf), "PartitionedController period"),
+    (_partitioned_with, dict(gain_vz=-0.3), "gain_vz"),
+    (_partitioned_with, dict(gain_wz=math.nan), "gain_wz"),
+    (_partitioned_with, dict(convergence_threshold=-1.0), "convergence_threshold"),
+    (_switching, dict(period=-0.04), "SwitchingController period"),
+    (_switching, dict(gain=0.0), "gain"),
+    (_switching, dict(gamma_I=math.inf), "gamma_I"),
+    (_switching, dict(gamma_P=True), "gamma_P"),
+])
+def test_bad_arguments_are_refused_by_name(make, kwargs, word):
+    with pytest.raises(ValueError, match=rf"^{word}: "):
+        make(**kwargs)

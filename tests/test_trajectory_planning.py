@@ -54,7 +54,10 @@ def test_bad_plans():
         plan_feature_trajectory(S0, S_FINAL[:6], 1.0)
     with pytest.raises(ValueError):
         plan_feature_trajectory(S0, S_FINAL, 0.0)
-    with pytest.raises(ValueError):
+    for duration in (np.inf, np.nan, -1.0):  # inf would hold s* at s(0) for ever
+        with pytest.raises(ValueError, match="duration"):
+            plan_feature_trajectory(S0, S_FINAL, duration)
+    with pytest.raises(ValueError, match="profile"):
         plan_feature_trajectory(S0, S_FINAL, 1.0, profile="bang_bang")
 
 

@@ -290,9 +290,9 @@ def test_windowed_search_finds_the_same_components_as_whole_frame_labelling(size
 
 @pytest.mark.parametrize("n", [1, 2, 7, 50])
 def test_median_matches_numpy(n):
-    from drake_vs.vision.disks import _median
+    from drake_vs.vision.disks import sorted_median
 
     rng = np.random.default_rng(n)
     for dtype in (np.float32, np.float64):
         values = rng.uniform(0.1, 3.0, n).astype(dtype)
-        assert _median(values) == float(np.median(values.astype(np.float64)))
+        assert sorted_median(values) == float(np.median(values.astype(np.float64)))

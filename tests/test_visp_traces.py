@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from conftest import DIAGRAMS, VISP_DATA
 from drake_vs.diagrams.free_camera import load_scenario, simulate
+from fixtures_paths import DIAGRAMS, VISP_DATA
 
 TOLERANCE = 1e-9
 
@@ -22,12 +22,16 @@ def _read_visp(name):
 
 @pytest.fixture(scope="module")
 def ibvs_run():
-    return simulate(load_scenario(filename=DIAGRAMS / "free_camera_tutorial.yaml"))
+    """(trace, summary) of the tutorial scenario."""
+    result = simulate(load_scenario(filename=DIAGRAMS / "free_camera_tutorial.yaml"))
+    return result.trace, result.summary
 
 
 @pytest.fixture(scope="module")
 def pbvs_run():
-    return simulate(load_scenario(filename=DIAGRAMS / "free_camera_pbvs_cto.yaml"))
+    """(trace, summary) of the PBVS (ᶜt_o, θu) scenario."""
+    result = simulate(load_scenario(filename=DIAGRAMS / "free_camera_pbvs_cto.yaml"))
+    return result.trace, result.summary
 
 
 def _compare(trace, visp, feature_columns):
@@ -51,6 +55,7 @@ def test_ibvs_current_reproduces_visp(ibvs_run):
     visp = _read_visp("ibvs4_tutorial_current.csv")
     _compare(trace, visp, [f"{c}{i}" for i in range(1, 5) for c in ("x", "y")])
     assert summary["status"] == "converged"
+    assert summary["scheme"] == "ibvs_points" and summary["interaction"] == "current"
     assert summary["steps"] == visp.shape[0]
     assert summary["final_error"] < 1e-6
 
@@ -60,6 +65,7 @@ def test_pbvs_cto_reproduces_visp(pbvs_run):
     visp = _read_visp("pbvs_cto.csv")
     _compare(trace, visp, ["cto_x", "cto_y", "cto_z", "tux", "tuy", "tuz"])
     assert summary["status"] == "converged"
+    assert summary["scheme"] == "pbvs_cto" and summary["interaction"] is None
 
 
 def test_trace_rows_follow_the_visp_row_convention(ibvs_run):

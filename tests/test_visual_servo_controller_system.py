@@ -270,7 +270,9 @@ def test_controller_set_gain():
     (dict(gain=0.0), "gain"), (dict(gain=-1.0), "gain"), (dict(gain=math.nan), "gain"),
     (dict(period=0.0), "period"), (dict(period=-0.04), "period"),
     (dict(period=math.nan), "period"),
+    (dict(period=math.inf), "VisualServoController period"),
     (dict(num_features=0), "num_features"), (dict(num_features=-2), "num_features"),
+    (dict(num_features=8.0), "num_features"), (dict(num_features=True), "num_features"),
     (dict(convergence_threshold=-1e-6), "convergence_threshold"),
     (dict(convergence_threshold=math.nan), "convergence_threshold"),
     (dict(convergence_start_time=math.inf), "convergence_start_time")])

@@ -6,7 +6,7 @@ import typing
 
 import numpy as np
 
-from drake_vs.control.law import DEFAULT_RCOND, _reduced_svd
+from drake_vs.control.law import DEFAULT_RCOND, reduced_svd
 
 
 class InteractionDiagnostics(typing.NamedTuple):
@@ -29,7 +29,7 @@ def condition_number(singular_values, rank):
 
 def interaction_diagnostics(L, rcond=DEFAULT_RCOND):
     """Returns the InteractionDiagnostics of L̂ (..., k, 6)."""
-    sv = _reduced_svd(np.asarray(L, dtype=float))[1]
+    sv = reduced_svd(np.asarray(L, dtype=float))[1]
     rank = np.count_nonzero(sv > rcond * sv[..., :1], axis=-1)
     return InteractionDiagnostics(rank, sv, condition_number(sv, rank))
 

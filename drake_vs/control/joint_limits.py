@@ -3,6 +3,8 @@ cross it (layer 2, plain numpy)."""
 
 import numpy as np
 
+from drake_vs.checks import check_positive
+
 
 def position_limited_velocity_bounds(q, q_lower, q_upper, v_lower, v_upper,
                                      time_constant):
@@ -31,8 +33,7 @@ def position_limited_velocity_bounds(q, q_lower, q_upper, v_lower, v_upper,
     Raises:
         ValueError: if τ is not positive and finite.
     """
-    if not (np.isfinite(time_constant) and time_constant > 0.0):
-        raise ValueError(f"time_constant must be positive and finite, got {time_constant!r}")
+    time_constant = check_positive("time_constant", time_constant)
     q = np.asarray(q, dtype=float)
     with np.errstate(invalid="ignore"):  # inf − inf for an unbounded joint at inf.
         to_upper = np.nan_to_num((np.asarray(q_upper, float) - q) / time_constant,

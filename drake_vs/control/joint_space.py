@@ -25,7 +25,8 @@ import typing
 
 import numpy as np
 
-from drake_vs.control.law import DEFAULT_RCOND, _reduced_svd
+from drake_vs.checks import check_non_negative
+from drake_vs.control.law import DEFAULT_RCOND, reduced_svd
 
 
 class DampedInverse(typing.NamedTuple):
@@ -86,11 +87,8 @@ def adaptive_damping(sigma_min, damping, singular_threshold):
 
 
 def _check_damping(damping, singular_threshold):
-    if not (np.isfinite(damping) and damping >= 0.0):
-        raise ValueError(f"damping must be finite and ≥ 0, got {damping!r}")
-    if not (np.isfinite(singular_threshold) and singular_threshold >= 0.0):
-        raise ValueError(
-            f"singular_threshold must be finite and ≥ 0, got {singular_threshold!r}")
+    check_non_negative("damping", damping)
+    check_non_negative("singular_threshold", singular_threshold)
 
 
 def _damped_from_svd(U, sv, Vt, damping, singular_threshold, rcond):
@@ -134,7 +132,7 @@ def damped_pseudo_inverse(J, damping, rcond=DEFAULT_RCOND, *, singular_threshold
     """
     _check_damping(damping, singular_threshold)
     J = np.asarray(J, dtype=float)
-    U, sv, Vt = _reduced_svd(J)
+    U, sv, Vt = reduced_svd(J)
     pinv, sv, mu, _, finite = _damped_from_svd(
         U, sv, Vt, damping, singular_threshold, rcond)
     return DampedInverse(pinv, sv, mu, finite)
@@ -217,7 +215,7 @@ def _solve(J, xdot, damping, singular_threshold, rcond, secondary, secondary_gai
     _check_damping(damping, singular_threshold)
     J = np.asarray(J, dtype=float)
     xdot = np.asarray(xdot, dtype=float)
-    U, sv, Vt = _reduced_svd(J)
+    U, sv, Vt = reduced_svd(J)
     pinv, sv, mu, keep, finite = _damped_from_svd(
         U, sv, Vt, damping, singular_threshold, rcond)
     finite = finite & np.isfinite(xdot).all(axis=-1)

@@ -20,7 +20,7 @@ except ImportError:  # pragma: no cover - a numpy without it
         return np.linalg.svd(L, full_matrices=False)
 
 
-def _reduced_svd(L):
+def reduced_svd(L):
     """U, σ, Vᵀ of L (..., k, n); for a matrix with a non-finite entry σ is NaN and
     U, Vᵀ are zeros. LAPACK is never handed a NaN or inf: it can loop forever on one.
     """
@@ -51,7 +51,7 @@ def pseudo_inverse(L, rcond=DEFAULT_RCOND):
         singular_values: (..., min(k, 6)), largest first.
     """
     L = np.asarray(L, dtype=float)
-    U, sv, Vt = _reduced_svd(L)
+    U, sv, Vt = reduced_svd(L)
     if L.ndim == 2:  # Unbatched fast path: keep the leading `rank` singular triplets.
         if sv[-1] > rcond * sv[0]:
             return (Vt.T / sv) @ U.T, sv.size, sv

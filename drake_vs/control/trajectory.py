@@ -23,6 +23,7 @@ import typing
 
 import numpy as np
 
+from drake_vs.checks import check_choice, check_positive
 from drake_vs.control.law import servo_velocity
 
 PROFILES = ("linear", "cubic", "min_jerk")
@@ -85,10 +86,9 @@ def plan_feature_trajectory(s_initial, s_final, duration, *, profile="min_jerk")
     if s_initial.shape != s_final.shape or s_initial.ndim != 1:
         raise ValueError(
             f"s_initial {s_initial.shape} and s_final {s_final.shape} must be equal (k,)")
-    if not duration > 0.0:
-        raise ValueError(f"duration must be > 0, got {duration}")
-    _time_scaling(profile, np.zeros(1))  # Validates the profile name.
-    return FeatureTrajectory(s_initial, s_final, float(duration), profile)
+    duration = check_positive("duration", duration)
+    check_choice("profile", profile, PROFILES)
+    return FeatureTrajectory(s_initial, s_final, duration, profile)
 
 
 def tracking_velocity(L_pinv, e, s_star_dot, gain, *, feed_forward=True):

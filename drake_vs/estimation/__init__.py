@@ -26,3 +26,21 @@ from drake_vs.estimation.homography import (
 from drake_vs.estimation.pnp import PNP_METHODS, PnpResult, estimate_pose_pnp
 from drake_vs.estimation.status import EstimationStatus
 from drake_vs.estimation.stereo import StereoResult, triangulate_stereo
+
+__all__ = [
+    "EssentialResult",
+    "EstimationStatus",
+    "HomographyCandidate",
+    "HomographyDecomposition",
+    "HomographyResult",
+    "PNP_METHODS",
+    "PnpResult",
+    "StereoResult",
+    "best_rotation",
+    "decompose_homography",
+    "estimate_essential",
+    "estimate_homography",
+    "estimate_pose_pnp",
+    "normalize_homography",
+    "triangulate_stereo",
+]

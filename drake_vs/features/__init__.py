@@ -1,7 +1,13 @@
 """Visual features and their interaction matrices (layer 2)."""
 
 from drake_vs.features.feature_set import FeatureSet
-from drake_vs.features.points import point_interaction_matrix, project_points
+from drake_vs.features.points import (
+    desired_points,
+    measured_points,
+    point_interaction_matrix,
+    points_from_image,
+    project_points,
+)
 from drake_vs.features.pose import (
     POSE_FEATURES,
     desired_camera_pose,
@@ -10,6 +16,7 @@ from drake_vs.features.pose import (
     pose_feature_cto,
 )
 from drake_vs.features.depth_scaled import (
+    depth_scaled_features_from_points,
     depth_scaled_from_image,
     depth_scaled_interaction_matrix,
     depth_scaled_pixel_points,
@@ -21,13 +28,17 @@ from drake_vs.features.lines import (
     line_interaction_matrix,
     line_plane,
     lines_in_camera,
+    polygon_edge_line_features_from_points,
     project_lines,
+)
+from drake_vs.features.segments import (
     segment_features,
     segment_from_endpoints,
     segment_interaction_matrix,
 )
 from drake_vs.features.moments import (
     moment_features,
+    moment_features_from_points,
     polygon_moment_features,
     polygon_moments,
     wrap_orientation,
@@ -36,6 +47,7 @@ from drake_vs.features.polar import (
     cartesian_to_polar,
     polar_error,
     polar_features,
+    polar_features_from_points,
     polar_interaction_matrix,
     polar_to_cartesian,
 )
@@ -45,17 +57,21 @@ from drake_vs.features.spherical import (
     sphere_from_perspective,
     sphere_interaction_matrix,
     spherical_features,
+    spherical_features_from_points,
     unified_features,
     unified_interaction_matrix,
     unified_lift,
 )
 from drake_vs.features.stereo import (
     project_stereo,
+    stereo_features_from_points,
     stereo_interaction_matrix,
     stereo_point_features,
     stereo_twist_transform,
 )
 from drake_vs.features.hybrid import (
+    HomographyReference,
+    homography_reference,
     hybrid_25d_feature,
     hybrid_25d_feature_from_measurements,
     hybrid_25d_velocity,
@@ -63,3 +79,65 @@ from drake_vs.features.hybrid import (
     hybrid_tc_xg_feature_from_measurements,
     hybrid_tc_xg_velocity,
 )
+
+__all__ = [
+    "FeatureSet",
+    "POSE_FEATURES",
+    "cartesian_to_polar",
+    "depth_scaled_features_from_points",
+    "depth_scaled_from_image",
+    "depth_scaled_interaction_matrix",
+    "depth_scaled_pixel_points",
+    "desired_camera_pose",
+    "desired_points",
+    "HomographyReference",
+    "homography_reference",
+    "hybrid_25d_feature",
+    "hybrid_25d_feature_from_measurements",
+    "hybrid_25d_velocity",
+    "hybrid_tc_xg_feature",
+    "hybrid_tc_xg_feature_from_measurements",
+    "hybrid_tc_xg_velocity",
+    "intrinsic_matrix",
+    "line_features",
+    "line_from_planes",
+    "line_interaction_matrix",
+    "line_plane",
+    "lines_in_camera",
+    "measured_points",
+    "moment_features",
+    "moment_features_from_points",
+    "point_interaction_matrix",
+    "points_from_image",
+    "polar_error",
+    "polar_features",
+    "polar_features_from_points",
+    "polar_interaction_matrix",
+    "polar_to_cartesian",
+    "polygon_edge_line_features_from_points",
+    "polygon_moment_features",
+    "polygon_moments",
+    "pose_feature",
+    "pose_feature_cstar_tc",
+    "pose_feature_cto",
+    "project_lines",
+    "project_points",
+    "project_stereo",
+    "project_to_sphere",
+    "project_unified",
+    "segment_features",
+    "segment_from_endpoints",
+    "segment_interaction_matrix",
+    "sphere_from_perspective",
+    "sphere_interaction_matrix",
+    "spherical_features",
+    "spherical_features_from_points",
+    "stereo_features_from_points",
+    "stereo_interaction_matrix",
+    "stereo_point_features",
+    "stereo_twist_transform",
+    "unified_features",
+    "unified_interaction_matrix",
+    "unified_lift",
+    "wrap_orientation",
+]

@@ -25,11 +25,20 @@ and the poses turned by π about the principal axes of the point scatter, which
 are saddles or maxima, so the law converges from almost every pose. The tests
 check both the critical points and closed loops from large errors (also with a
 pixel K).
+
+``depth_scaled_features_from_points`` builds the features from measured points and
+depths (s, Z); ``depth_scaled_pixel_points`` from a target at a pose.
 """
 
 import numpy as np
 
 from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
+from drake_vs.features.points import (
+    desired_points,
+    measured_points,
+    points_from_image,
+    project_points,
+)
 from drake_vs.spatial import skew
 
 
@@ -84,8 +93,52 @@ def depth_scaled_interaction_matrix(s, *, K=None):
     return L.reshape(L.shape[:-3] + (-1, 6))
 
 
+def depth_scaled_features_from_points(s, Z, s_star, Z_star, *, K=None,
+                                      invalid="raise"):
+    """FeatureSet of (u_i Z_i, v_i Z_i, Z_i) ([41], 34.4.1) from measured points.
+
+    Args:
+        s: (..., 2N) normalised image points (x_1, y_1, …) of the current view
+            (K⁻¹ of the pixels).
+        Z: (..., N) their depths.
+        s_star, Z_star: the same for the desired view, every Z* > 0; both None
+            give s_star = s.
+        K: intrinsics (see ``intrinsic_matrix``); None: normalised coordinates,
+            s_i = (x_i Z_i, y_i Z_i, Z_i), the 3-D point.
+        invalid: a point not measured (Z ≤ 0, or not finite) in the current view:
+            "raise" a ValueError, or "nan" (s of that view NaN, L 0:
+            FEATURES_LOST downstream).
+
+    Returns:
+        FeatureSet with s, s_star (..., 3N) = K (x Z, y Z, Z) per point and
+        L (..., 3N, 6).
+    """
+    check_invalid_policy(invalid)
+    K = intrinsic_matrix(K)
+
+    def features(s, Z):
+        p = points_from_image(s, Z)
+        return (p @ K.T).reshape(p.shape[:-2] + (-1,))
+
+    s, Z, seen = measured_points(s, Z)
+    f = features(s, Z)
+    L = depth_scaled_interaction_matrix(f, K=K)
+    f_star = f
+    if s_star is not None or Z_star is not None:
+        f_star = features(*desired_points(
+            s_star, Z_star, Z.shape[-1],
+            "depth-scaled features: a target point is behind the desired camera"))
+    f, f_star = np.broadcast_arrays(f, f_star)
+    return mark_lost(FeatureSet(s=f.copy(), s_star=f_star.copy(), L=L),
+                     np.all(seen, axis=-1), invalid, "depth-scaled features: a "
+                     "target point is on or behind the camera plane (Z ≤ 0)")
+
+
 def depth_scaled_pixel_points(X_CO, p_OP, X_CdO=None, *, K=None, invalid="raise"):
     """FeatureSet of (u_i Z_i, v_i Z_i, Z_i) for target points seen from X_CO.
+
+    Projects the points (``project_points``) at X_CO and X_CdO and returns
+    ``depth_scaled_features_from_points`` of them.
 
     Args:
         X_CO: (..., 4, 4) pose of the object frame in the camera frame.
@@ -98,26 +151,11 @@ def depth_scaled_pixel_points(X_CO, p_OP, X_CdO=None, *, K=None, invalid="raise"
             L 0: FEATURES_LOST downstream).
     """
     check_invalid_policy(invalid)
-    K = intrinsic_matrix(K)
     X_CO = np.asarray(X_CO, dtype=float)
     p_OP = np.asarray(p_OP, dtype=float)
     if X_CO.shape[-2:] != (4, 4) or p_OP.ndim != 2 or p_OP.shape[1] != 3:
         raise ValueError("expected X_CO (..., 4, 4) and p_OP (N, 3)")
-
-    def features(X):
-        p = p_OP @ np.swapaxes(X[..., :3, :3], -1, -2) + X[..., None, :3, 3]
-        return (p @ K.T).reshape(p.shape[:-2] + (-1,)), p[..., 2]
-
-    s, Z = features(X_CO)
-    ok = np.all(Z > 0.0, axis=-1)
-    L = depth_scaled_interaction_matrix(s, K=K)
-    s_star = s
-    if X_CdO is not None:
-        s_star, Z_star = features(np.asarray(X_CdO, dtype=float))
-        if not np.all(Z_star > 0.0):
-            raise ValueError("depth_scaled_pixel_points: a target point is behind "
-                             "the desired camera")
-    s, s_star = np.broadcast_arrays(s, s_star)
-    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
-                     "depth_scaled_pixel_points: a target point is on or behind "
-                     "the camera plane (Z ≤ 0)")
+    s, Z = project_points(X_CO, p_OP)
+    s_star, Z_star = (None, None) if X_CdO is None else project_points(X_CdO, p_OP)
+    return depth_scaled_features_from_points(s, Z, s_star, Z_star, K=K,
+                                             invalid=invalid)

@@ -28,6 +28,8 @@ The ``*_from_measurements`` variants take what a homography decomposition
 ᶜ*t_c/d*) and the image supply, with Z* (resp. d*) the one unknown constant.
 """
 
+import typing
+
 import numpy as np
 
 from drake_vs.features.feature_set import FeatureSet
@@ -90,6 +92,36 @@ def hybrid_25d_feature_from_measurements(x, y, rho_Z, theta_u, Z_star, *,
     zeros = np.zeros(x.shape + (4,))
     s_star = np.concatenate([np.stack([x_star, y_star], axis=-1), zeros], axis=-1)
     return FeatureSet(s=s, s_star=s_star, L=L)
+
+
+class HomographyReference(typing.NamedTuple):
+    """The reference point of 2.5-D servoing from a homography, at the goal.
+
+    Attributes:
+        x_star, y_star: its desired image: the centroid of the desired points.
+        Z_star: its desired depth, taken as the mean of the points' Z* (the
+            depth of their 3-D centroid): exact for a target parallel to the
+            image plane at the goal, as a taught plate is; only L's gains
+            depend on it, not e.
+        n_star_hint: the plane normal in C*, oriented away from the camera as the
+            homography decomposition's normal is (34.26), to pick its solution.
+    """
+
+    x_star: float
+    y_star: float
+    Z_star: float
+    n_star_hint: np.ndarray
+
+
+def homography_reference(s_star, Z_star, n_star):
+    """The HomographyReference of desired points s* (2n,), depths Z* (n,) and the
+    target plane's normal ``n_star`` in C* (either sign)."""
+    x_star, y_star = np.asarray(s_star, dtype=float).reshape(-1, 2).mean(axis=0)
+    n_star = np.asarray(n_star, dtype=float).reshape(3)
+    if n_star @ [x_star, y_star, 1.0] < 0:
+        n_star = -n_star
+    return HomographyReference(float(x_star), float(y_star),
+                               float(np.mean(Z_star)), n_star)
 
 
 def hybrid_25d_feature(X_CO, X_CdO, p_OP_reference):

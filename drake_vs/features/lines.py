@@ -1,4 +1,4 @@
-"""Image lines (ρ, θ) and segments (x_c, y_c, l, α), with their L (34.2.7).
+"""Image lines (ρ, θ), with their L (34.2.7).
 
 **Lines.** A 3-D line, given by a point p and a direction u in the camera frame
 (or as two planes, ``line_from_planes``), projects to the image line
@@ -23,16 +23,27 @@ image line x(τ) = ρ(c, s) + τ(−s, c) (c = cos θ, s = sin θ). Material poi
 The plane is free: ``line_plane`` picks A, B, C = q, D = −‖q‖², with q the point of
 the line closest to the centre.
 
-**Segments.** From the endpoint image points a and b: centre x_c = (a + b)/2,
-length l = ‖b − a‖, orientation α = atan2(y_b − y_a, x_b − x_a) ∈ (−π, π]. L is the
-chain rule on the endpoints' L_x (34.12): L_c = (L_a + L_b)/2,
-L_l = (Δx ΔL_x + Δy ΔL_y)/l, L_α = (Δx ΔL_y − Δy ΔL_x)/l², with ΔL = L_b − L_a.
+**Segments** (x_c, y_c, l, α) are in ``drake_vs.features.segments`` (re-exported
+here).
+
+``polygon_edge_line_features_from_points`` gives the lines of a polygon's edges
+from its measured vertices (s, Z); ``line_features`` those of lines in the object
+frame seen from a pose. Both end in the same code.
 """
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet, mark_lost
-from drake_vs.features.points import point_interaction_matrix, project_points
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
+from drake_vs.features.points import (
+    desired_points,
+    measured_points,
+    points_from_image,
+)
+from drake_vs.features.segments import (  # noqa: F401 (re-exported)
+    segment_features,
+    segment_from_endpoints,
+    segment_interaction_matrix,
+)
 
 # A line whose ‖(n_x, n_y)‖ is below this fraction of ‖n‖ has no usable image.
 _DEGENERATE = 1e-12
@@ -147,95 +158,81 @@ def _wrap_error(s, s_star, period=2, index=1):
     return e
 
 
+def _line_feature_set(p_C, u_C, star, seen, invalid, message):
+    """The one FeatureSet of lines (p_C, u_C) (..., N, 3) in the camera frame.
+
+    star: the desired lines (p_C*, u_C*), or None (s* = s). seen (..., N): False
+    where a line's data were not measured (the view is then lost, as it is where
+    a line has no image).
+    """
+    s, ok = project_lines(p_C, u_C)
+    ok = ok & seen
+    good = ok[..., None]
+    planes = line_plane(np.where(good, p_C, 1.0), np.where(good, u_C, [0.0, 0.0, 1.0]))
+    L = line_interaction_matrix(s, planes)
+    s_star = s
+    if star is not None:
+        s_star, ok_star = project_lines(*star)
+        if not np.all(ok_star):
+            raise ValueError("line features: a line has no image in the desired view")
+    s, s_star = np.broadcast_arrays(s, s_star)
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s - _wrap_error(s, s_star), L=L),
+                     np.all(ok, axis=-1), invalid, message)
+
+
 def line_features(X_CO, p_OL, u_OL, X_CdO=None, *, invalid="raise"):
     """FeatureSet of N lines (point p_OL, direction u_OL in O), seen from X_CO.
 
     ``invalid`` ("raise" or "nan", as in ``polar_features``) handles a current
     pose where a line has no image or crosses the centre. s* θ's are unwrapped
     so that ``error`` is wrapped.
+
+    A line's image needs no point of it in front of the camera, so this works on
+    the lines in C (``lines_in_camera``) rather than on projected points; it ends in
+    the code of ``polygon_edge_line_features_from_points``, the lines through
+    measured points.
     """
     p_C, u_C = lines_in_camera(X_CO, p_OL, u_OL)
-    s, ok = project_lines(p_C, u_C)
-    good = ok[..., None]
-    planes = line_plane(np.where(good, p_C, 1.0), np.where(good, u_C, [0.0, 0.0, 1.0]))
-    L = line_interaction_matrix(s, planes)
-    s_star = s
-    if X_CdO is not None:
-        s_star, ok_star = project_lines(*lines_in_camera(X_CdO, p_OL, u_OL))
-        if not np.all(ok_star):
-            raise ValueError("line_features: a line has no image at the desired pose")
-    s, s_star = np.broadcast_arrays(s, s_star)
-    return mark_lost(FeatureSet(s=s.copy(), s_star=s - _wrap_error(s, s_star), L=L),
-                   np.all(ok, axis=-1), invalid,
-                   "line_features: a line has no image (it crosses the camera "
-                   "centre or lies in the plane Z = 0)")
+    star = None if X_CdO is None else lines_in_camera(X_CdO, p_OL, u_OL)
+    return _line_feature_set(p_C, u_C, star, True, invalid,
+                             "line_features: a line has no image (it crosses the "
+                             "camera centre or lies in the plane Z = 0)")
 
 
-def segment_from_endpoints(s):
-    """(x_a, y_a, x_b, y_b) per segment (..., 4N) → (x_c, y_c, l, α) (..., 4N)."""
-    s = np.asarray(s, dtype=float)
-    if s.ndim < 1 or s.shape[-1] % 4 != 0:
-        raise ValueError(f"s must have shape (..., 4N), got {s.shape}")
-    e = s.reshape(s.shape[:-1] + (-1, 2, 2))
-    d = e[..., 1, :] - e[..., 0, :]
-    f = np.concatenate([0.5 * (e[..., 0, :] + e[..., 1, :]),
-                        np.hypot(d[..., :1], d[..., 1:]),
-                        np.arctan2(d[..., 1:], d[..., :1])], axis=-1)
-    return f.reshape(s.shape)
+def _polygon_edges(s, Z):
+    """Edges (p, u) (..., N, 3) of the polygon through P_k = (x_k Z_k, y_k Z_k, Z_k):
+    p = P_k, u = P_{k+1} − P_k (P_N = P_0)."""
+    P = points_from_image(s, Z)
+    return P, np.roll(P, -1, axis=-2) - P
 
 
-def segment_interaction_matrix(s, Z):
-    """Returns L of segments (x_c, y_c, l, α), shape (..., 4N, 6).
+def polygon_edge_line_features_from_points(s, Z, s_star, Z_star, *, invalid="raise"):
+    """FeatureSet of the image lines (ρ, θ) (34.2.7) of a polygon's edges, from its
+    measured vertices: line k runs from vertex k to vertex k + 1, and line N − 1
+    from the last vertex back to the first (``line_features`` with p_OL = p_OP and
+    u_OL = roll(p_OP, −1) − p_OP, the orientation included).
 
     Args:
-        s: (..., 4N) endpoint coordinates (x_a, y_a, x_b, y_b, …).
-        Z: (..., 2N) endpoint depths (> 0), or a scalar.
+        s: (..., 2N) normalised image points of the vertices, in order.
+        Z: (..., N) their depths (L needs them: 1/Z on each line).
+        s_star, Z_star: the same for the desired view, every Z* > 0; both None
+            give s_star = s.
+        invalid: a current view with a vertex not measured (Z ≤ 0, or not finite)
+            or an edge with no image (its vertices coincide, or it crosses the
+            centre): "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST).
+
+    Returns:
+        FeatureSet with s, s_star (..., 2N) = (ρ_1, θ_1, …) and L (..., 2N, 6); θ* is
+        unwrapped so that ``error`` is wrapped.
     """
-    s = np.asarray(s, dtype=float)
-    if s.ndim < 1 or s.shape[-1] % 4 != 0:
-        raise ValueError(f"s must have shape (..., 4N), got {s.shape}")
-    Z = np.asarray(Z, dtype=float)
-    if not np.all(np.isfinite(Z) & (Z > 0.0)):
-        raise ValueError("segment_interaction_matrix: every endpoint depth Z must "
-                         "be finite and > 0")
-    e = s.reshape(s.shape[:-1] + (-1, 2, 2))
-    d = e[..., 1, :] - e[..., 0, :]
-    l2 = (d * d).sum(-1)
-    if not np.all(l2 > 1e-24):
-        raise ValueError("segment_interaction_matrix: a segment has zero length")
-    Lp = point_interaction_matrix(s, np.broadcast_to(Z, s.shape[:-1] + (s.shape[-1] // 2,)))
-    Lp = Lp.reshape(e.shape[:-1] + (2, 6))  # (..., N, endpoint, x/y, 6)
-    dL = Lp[..., 1, :, :] - Lp[..., 0, :, :]
-    dx, dy = d[..., 0, None], d[..., 1, None]
-    L = np.stack([0.5 * (Lp[..., 0, 0, :] + Lp[..., 1, 0, :]),
-                  0.5 * (Lp[..., 0, 1, :] + Lp[..., 1, 1, :]),
-                  (dx * dL[..., 0, :] + dy * dL[..., 1, :]) / np.sqrt(l2)[..., None],
-                  (dx * dL[..., 1, :] - dy * dL[..., 0, :]) / l2[..., None]], axis=-2)
-    return L.reshape(s.shape + (6,))
-
-
-def segment_features(X_CO, p_OA, p_OB, X_CdO=None, *, invalid="raise"):
-    """FeatureSet of N segments with endpoints p_OA, p_OB (N, 3) in O.
-
-    ``invalid`` handles an endpoint on or behind the camera plane (Z ≤ 0) as in
-    ``polar_features``; α* is unwrapped so that ``error`` is wrapped.
-    """
-    p = np.stack([np.asarray(p_OA, float), np.asarray(p_OB, float)], axis=1)
-    if p.ndim != 3 or p.shape[-1] != 3:
-        raise ValueError("p_OA and p_OB must have shape (N, 3)")
-    ends, Z = project_points(X_CO, p.reshape(-1, 3))
-    ok = np.all(Z > 0.0, axis=-1)
-    dummy = np.tile([0.0, 0.0, 1.0, 0.0], p.shape[0])  # Only where ok is False.
-    L = segment_interaction_matrix(np.where(ok[..., None], ends, dummy),
-                                   np.where(Z > 0.0, Z, 1.0))
-    s = segment_from_endpoints(ends)
-    s_star = s
-    if X_CdO is not None:
-        ends_star, Z_star = project_points(X_CdO, p.reshape(-1, 3))
-        if not np.all(Z_star > 0.0):
-            raise ValueError("segment_features: an endpoint is behind the desired camera")
-        s_star = segment_from_endpoints(ends_star)
-    s, s_star = np.broadcast_arrays(s, s_star)
-    s_star = s - _wrap_error(s, s_star, period=4, index=3)
-    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star, L=L), ok, invalid,
-                   "segment_features: an endpoint is on or behind the camera plane")
+    check_invalid_policy(invalid)
+    s, Z, seen = measured_points(s, Z)
+    star = None
+    if s_star is not None or Z_star is not None:
+        star = _polygon_edges(*desired_points(
+            s_star, Z_star, Z.shape[-1],
+            "line features: a vertex is behind the desired camera (Z* ≤ 0)"))
+    return _line_feature_set(*_polygon_edges(s, Z), star,
+                             seen & np.roll(seen, -1, axis=-1), invalid,
+                             "line features: a vertex is on or behind the camera "
+                             "plane (Z ≤ 0), or an edge has no image")

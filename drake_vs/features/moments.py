@@ -29,12 +29,20 @@ shifts α* by kπ). α is not defined for a shape with μ11 = 0 and μ20 = μ02
 (a square, a regular polygon, a disc): there the flag ``alpha_defined`` is False,
 α = 0 and its row of L is [0, 0, 0, 0, 0, −1] (a rotation about the optical axis
 still turns the image: α̇ = −ω_z for any shape).
+
+``moment_features_from_points`` works from the measured vertices and their depths
+(s, Z); ``moment_features`` projects a polygon at a pose and calls it.
 """
 
 import numpy as np
 
 from drake_vs.features.feature_set import FeatureSet, check_invalid_policy
-from drake_vs.features.points import point_interaction_matrix, project_points
+from drake_vs.features.points import (
+    desired_points,
+    measured_points,
+    point_interaction_matrix,
+    project_points,
+)
 
 MOMENT_NAMES = ("m00", "m10", "m01", "m20", "m11", "m02")
 FEATURE_NAMES = ("x_g", "y_g", "a", "alpha")
@@ -141,32 +149,42 @@ def polygon_moment_features(s, Z, *, alpha_tol=ALPHA_TOL):
     return np.stack([xg, yg, a, alpha], axis=-1), L, alpha_defined
 
 
-def moment_features(X_CO, p_OV, X_CdO=None, *, invalid="raise", alpha_tol=ALPHA_TOL):
-    """(x_g, y_g, a, α) of the planar polygon with vertices p_OV (n, 3) in O.
+def moment_features_from_points(s, Z, s_star, Z_star, *, invalid="raise",
+                                alpha_tol=ALPHA_TOL):
+    """(x_g, y_g, a, α) (34.2.7) of the polygon through measured image vertices.
 
-    ``invalid`` ("raise" or "nan", as in ``polar_features``) handles a current pose
-    with a vertex on or behind the camera plane. α* is shifted by kπ so that
-    ``error`` is wrapped.
+    Args:
+        s: (..., 2n) normalised image points of the vertices, in order around the
+            polygon, n ≥ 3.
+        Z: (..., n) their depths (L needs them).
+        s_star, Z_star: the same for the desired view, every Z* > 0; both None
+            give s_star = s.
+        invalid: a current view with a vertex not measured (Z ≤ 0, or not
+            finite): "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST).
+        alpha_tol: see ``polygon_moment_features``.
 
     Returns:
-        (FeatureSet(s, s_star, L), alpha_defined) with s of shape (..., 4).
+        (FeatureSet(s, s_star, L), alpha_defined) with s of shape (..., 4), L
+        (..., 4, 6) and alpha_defined (...) False where α is not defined in the
+        current or the desired view, or the view is lost. α* is shifted by kπ so
+        that ``error`` is wrapped.
     """
     check_invalid_policy(invalid)
-    s, Z = project_points(X_CO, p_OV)
-    ok = np.all(Z > 0.0, axis=-1)
+    _vertices(s)
+    s, Z, seen = measured_points(s, Z)
+    ok = np.all(seen, axis=-1)
     if not np.all(ok) and invalid == "raise":
-        raise ValueError("moment_features: a vertex is on or behind the camera plane")
+        raise ValueError("moment features: a vertex is on or behind the camera plane")
     # Where not ok, a stand-in triangle keeps the arithmetic finite; s is then NaN.
     stand_in = np.zeros(s.shape[-1])
     stand_in[:6] = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0]
     f, L, alpha_defined = polygon_moment_features(
-        np.where(ok[..., None], s, stand_in), np.where(Z > 0.0, Z, 1.0),
-        alpha_tol=alpha_tol)
+        np.where(ok[..., None], s, stand_in), Z, alpha_tol=alpha_tol)
     f_star = f
-    if X_CdO is not None:
-        s_star, Z_star = project_points(X_CdO, p_OV)
-        if not np.all(Z_star > 0.0):
-            raise ValueError("moment_features: a vertex is behind the desired camera")
+    if s_star is not None or Z_star is not None:
+        s_star, Z_star = desired_points(
+            s_star, Z_star, Z.shape[-1],
+            "moment features: a vertex is behind the desired camera")
         f_star, _, defined_star = polygon_moment_features(s_star, Z_star,
                                                           alpha_tol=alpha_tol)
         alpha_defined = alpha_defined & defined_star
@@ -176,3 +194,21 @@ def moment_features(X_CO, p_OV, X_CdO=None, *, invalid="raise", alpha_tol=ALPHA_
     f = np.where(ok[..., None], f, np.nan)
     L = np.where(ok[..., None, None], L, 0.0)
     return FeatureSet(s=f, s_star=f_star, L=L), alpha_defined & ok
+
+
+def moment_features(X_CO, p_OV, X_CdO=None, *, invalid="raise", alpha_tol=ALPHA_TOL):
+    """(x_g, y_g, a, α) of the planar polygon with vertices p_OV (n, 3) in O.
+
+    Projects the vertices (``project_points``) at X_CO and X_CdO and returns
+    ``moment_features_from_points`` of them. ``invalid`` ("raise" or "nan", as in
+    ``polar_features``) handles a current pose with a vertex on or behind the
+    camera plane. α* is shifted by kπ so that ``error`` is wrapped.
+
+    Returns:
+        (FeatureSet(s, s_star, L), alpha_defined) with s of shape (..., 4).
+    """
+    check_invalid_policy(invalid)
+    s, Z = project_points(X_CO, p_OV)
+    s_star, Z_star = (None, None) if X_CdO is None else project_points(X_CdO, p_OV)
+    return moment_features_from_points(s, Z, s_star, Z_star, invalid=invalid,
+                                       alpha_tol=alpha_tol)

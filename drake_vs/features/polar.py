@@ -23,12 +23,16 @@ A controller should drop (or down-weight) the θ rows of flagged points.
 Angles wrap: θ − θ* must be taken in (−π, π]. ``polar_features`` shifts each θ* of
 s_star by a multiple of 2π to within π of the current θ, so ``FeatureSet.error`` is
 already the wrapped difference; ``polar_error`` does the same for plain arrays.
+
+``polar_features_from_points`` computes all of this from measured image points and
+depths (s, Z), as a detector gives them; ``polar_features`` projects a target at a
+pose and calls it.
 """
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet, mark_lost
-from drake_vs.features.points import project_points
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
+from drake_vs.features.points import desired_points, measured_points, project_points
 
 # Below this ρ (normalised units) a point is "at the principal point": θ undefined.
 RHO_MIN = 1e-9
@@ -130,8 +134,51 @@ def _unwrapped_star(gamma, gamma_star):
     return gamma - polar_error(gamma, gamma_star)
 
 
+def polar_features_from_points(s, Z, s_star, Z_star, *, rho_min=RHO_MIN,
+                                invalid="raise"):
+    """The polar features (34.16) of measured image points, with L_γ at (s, Z).
+
+    Args:
+        s: (..., 2N) normalised image points (x_1, y_1, …) of the current view.
+        Z: (..., N) their depths.
+        s_star, Z_star: the same for the desired view, every Z* > 0; both None
+            give s_star = s (γ* = γ).
+        rho_min: the threshold of the "θ defined" flag.
+        invalid: what a current view with a point not measured (Z ≤ 0, or not
+            finite) gives: "raise" a ValueError, or "nan": s of that view is NaN
+            and its L is 0 (the servo step then reports FEATURES_LOST).
+
+    Returns:
+        (FeatureSet(s, s_star, L), defined): s = γ (..., 2N), L (..., 2N, 6);
+        defined (..., N) is False for points at the principal point (in the
+        current image, or in the desired one). Each θ* is shifted by 2πk to within
+        π of θ, so ``error`` is wrapped.
+
+    Raises:
+        ValueError: see ``invalid``; a bad shape; a desired depth Z* ≤ 0.
+    """
+    check_invalid_policy(invalid)
+    s, Z, seen = measured_points(s, Z)
+    gamma, defined = cartesian_to_polar(s, rho_min=rho_min)
+    L = polar_interaction_matrix(gamma, Z, rho_min=rho_min)
+    if s_star is None and Z_star is None:
+        gamma_star, defined_star = gamma, defined
+    else:
+        s_star, _ = desired_points(s_star, Z_star, Z.shape[-1], "polar features: a "
+                                   "target point is behind the desired camera (Z* ≤ 0)")
+        gamma_star, defined_star = cartesian_to_polar(s_star, rho_min=rho_min)
+    gamma, gamma_star = np.broadcast_arrays(gamma, gamma_star)
+    fs = FeatureSet(s=gamma.copy(), s_star=_unwrapped_star(gamma, gamma_star), L=L)
+    fs = mark_lost(fs, np.all(seen, axis=-1), invalid, "polar features: a target "
+                   "point is on or behind the camera plane (Z ≤ 0)")
+    return fs, defined & defined_star
+
+
 def polar_features(X_CO, p_OP, X_CdO=None, *, rho_min=RHO_MIN, invalid="raise"):
     """The polar features of target points seen from X_CO, with L_γ at X_CO.
+
+    Projects the points (``project_points``) at X_CO and X_CdO and returns
+    ``polar_features_from_points`` of them.
 
     Args:
         X_CO: (..., 4, 4) pose of the object frame in the camera frame.
@@ -150,20 +197,8 @@ def polar_features(X_CO, p_OP, X_CdO=None, *, rho_min=RHO_MIN, invalid="raise"):
     Raises:
         ValueError: see ``invalid``; a point behind the desired camera (Z* ≤ 0).
     """
-    s_xy, Z = project_points(X_CO, p_OP)
-    ok = np.all(Z > 0.0, axis=-1)
-    gamma, defined = cartesian_to_polar(s_xy, rho_min=rho_min)
-    L = polar_interaction_matrix(gamma, np.where(Z > 0.0, Z, 1.0), rho_min=rho_min)
-    if X_CdO is None:
-        gamma_star, defined_star = gamma, defined
-    else:
-        s_star_xy, Z_star = project_points(X_CdO, p_OP)
-        if not np.all(Z_star > 0.0):
-            raise ValueError("polar_features: a target point is behind the desired "
-                             "camera (Z* ≤ 0)")
-        gamma_star, defined_star = cartesian_to_polar(s_star_xy, rho_min=rho_min)
-    gamma, gamma_star = np.broadcast_arrays(gamma, gamma_star)
-    fs = FeatureSet(s=gamma.copy(), s_star=_unwrapped_star(gamma, gamma_star), L=L)
-    fs = mark_lost(fs, ok, invalid, "polar_features: a target point is on or behind "
-               "the camera plane (Z ≤ 0)")
-    return fs, defined & defined_star
+    check_invalid_policy(invalid)
+    s, Z = project_points(X_CO, p_OP)
+    s_star, Z_star = (None, None) if X_CdO is None else project_points(X_CdO, p_OP)
+    return polar_features_from_points(s, Z, s_star, Z_star, rho_min=rho_min,
+                                      invalid=invalid)

@@ -26,11 +26,15 @@ d = Z + ξR = R(z_s + ξ) and ∂d/∂X = e₃ᵀ + ξ x_sᵀ,
     L_x(ξ) = [ −J , R J [x_s]× ]                                    (2×6)
 
 which is (34.12) at ξ = 0.
+
+``spherical_features_from_points`` gives the sphere features of measured
+perspective points (s, Z); ``spherical_features`` those of a target at a pose.
 """
 
 import numpy as np
 
-from drake_vs.features.feature_set import FeatureSet, mark_lost
+from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
+from drake_vs.features.points import desired_points, measured_points
 from drake_vs.spatial import skew
 
 
@@ -109,19 +113,60 @@ def sphere_interaction_matrix(s, R):
     return L.reshape(xs.shape[:-2] + (-1, 6))
 
 
+def _sphere_feature_set(xs, R, xs_star, seen, invalid, message):
+    """The one FeatureSet of the sphere points: xs (..., 3N) at distances R (stand-in
+    1 where not ``seen``), xs_star or None (s* = s), lost where not all seen."""
+    L = sphere_interaction_matrix(xs, R)
+    s, s_star = np.broadcast_arrays(xs, xs if xs_star is None else xs_star)
+    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L),
+                     np.all(seen, axis=-1), invalid, message)
+
+
+def spherical_features_from_points(s, Z, s_star, Z_star, *, invalid="raise"):
+    """FeatureSet of measured perspective points, lifted onto the sphere (34.2.8).
+
+    Each point (x, y) at depth Z goes to x_s = (x, y, 1)/√(1 + x² + y²) at
+    R = Z √(1 + x² + y²) (``sphere_from_perspective``).
+
+    Args:
+        s: (..., 2N) normalised image points (x_1, y_1, …) of the current view.
+        Z: (..., N) their depths.
+        s_star, Z_star: the same for the desired view, every Z* > 0; both None
+            give s_star = s.
+        invalid: a current view with a point not measured (Z ≤ 0, or not finite):
+            "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST downstream).
+
+    Returns:
+        FeatureSet with s, s_star (..., 3N) and L (..., 3N, 6).
+    """
+    check_invalid_policy(invalid)
+    s, Z, seen = measured_points(s, Z)
+    xs, R = sphere_from_perspective(s, Z)
+    xs_star = None
+    if s_star is not None or Z_star is not None:
+        xs_star = sphere_from_perspective(*desired_points(
+            s_star, Z_star, Z.shape[-1],
+            "spherical features: a target point is behind the desired camera"))[0]
+    return _sphere_feature_set(xs, R, xs_star, seen, invalid, "spherical features: "
+                               "a target point is on or behind the camera plane "
+                               "(Z ≤ 0)")
+
+
 def spherical_features(X_CO, p_OP, X_CdO=None, *, invalid="raise"):
     """FeatureSet of the sphere points at X_CO (s* at X_CdO, or s if None).
 
     ``invalid`` ("raise" or "nan") handles a current pose with a target point at
-    the projection centre (R = 0), as in ``polar_features``.
+    the projection centre (R = 0), as in ``polar_features``. The sphere sees points
+    behind the image plane too (Z ≤ 0, R > 0), which perspective measurements
+    (s, Z) cannot carry: so this projects onto the sphere (``project_to_sphere``),
+    not through ``spherical_features_from_points``; both end in the same code.
     """
+    check_invalid_policy(invalid)
     s, R = project_to_sphere(X_CO, p_OP)
-    ok = np.all(R > 0.0, axis=-1)
-    L = sphere_interaction_matrix(s, np.where(R > 0.0, R, 1.0))
-    s_star = s if X_CdO is None else project_to_sphere(X_CdO, p_OP)[0]
-    s, s_star = np.broadcast_arrays(s, s_star)
-    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
-                 "spherical_features: a target point is at the camera centre")
+    s_star = None if X_CdO is None else project_to_sphere(X_CdO, p_OP)[0]
+    return _sphere_feature_set(s, np.where(R > 0.0, R, 1.0), s_star, R > 0.0, invalid,
+                               "spherical_features: a target point is at the camera "
+                               "centre")
 
 
 def project_unified(X_CO, p_OP, xi):

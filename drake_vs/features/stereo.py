@@ -13,12 +13,22 @@ X_LR⁻¹, which maps the rig's twist expressed in L to the same motion expresse
 (the epipolar constraint ties the four coordinates: a point has three degrees of
 freedom), 5 for two points, 6 for three points in general position, as the
 chapter says.
+
+``stereo_features_from_points`` works from the left camera's measured points and
+depths (s, Z), the right image following from the calibration;
+``stereo_point_features`` from a target at a pose.
 """
 
 import numpy as np
 
 from drake_vs.features.feature_set import FeatureSet, check_invalid_policy, mark_lost
-from drake_vs.features.points import point_interaction_matrix, project_points
+from drake_vs.features.points import (
+    desired_points,
+    measured_points,
+    point_interaction_matrix,
+    points_from_image,
+    project_points,
+)
 from drake_vs.spatial import inverse_pose, twist_transform
 
 
@@ -97,8 +107,65 @@ def stereo_interaction_matrix(s, Z_l, Z_r, X_LR):
     return L.reshape(L.shape[:-3] + (-1, 6))
 
 
+def _both_images(s, Z, X_RL):
+    """(s (..., 4N), Z_r (..., N)) of left image points s (..., 2N) at depths Z:
+    P_R = X_RL · P_L with P_L = (xZ, yZ, Z); 0 in s where Z_r ≤ 0."""
+    P_R = (points_from_image(s, Z) @ np.swapaxes(X_RL[..., :3, :3], -1, -2)
+           + X_RL[..., None, :3, 3])
+    Z_r = P_R[..., 2]
+    in_front = Z_r > 0.0
+    xy_r = np.where(in_front[..., None],
+                    P_R[..., :2] / np.where(in_front, Z_r, 1.0)[..., None], 0.0)
+    xy_l = np.broadcast_to(s.reshape(s.shape[:-1] + (-1, 2)), xy_r.shape)
+    both = np.concatenate([xy_l, xy_r], axis=-1)
+    return both.reshape(both.shape[:-2] + (-1,)), Z_r
+
+
+def stereo_features_from_points(s, Z, s_star, Z_star, X_LR, *, invalid="raise"):
+    """FeatureSet of measured left-camera points in both images of the rig (34.2.5).
+
+    The right camera's points are X_RL · P_L, P_L = (xZ, yZ, Z) (X_RL = X_LR⁻¹).
+
+    Args:
+        s: (..., 2N) normalised left-image points (x_1, y_1, …), current view.
+        Z: (..., N) their depths in the left camera.
+        s_star, Z_star: the same for the desired view, every point in front of
+            both cameras; both None give s_star = s.
+        X_LR: (4, 4) right camera pose in the left camera frame.
+        invalid: a current view with a point not measured (Z ≤ 0, or not finite)
+            or on or behind the right camera plane: "raise" a ValueError, or "nan"
+            (s NaN, L 0: FEATURES_LOST).
+
+    Returns:
+        FeatureSet with s, s_star (..., 4N) = (x_l, y_l, x_r, y_r) per point and
+        L (..., 4N, 6) for the left camera's twist, expressed in L.
+    """
+    check_invalid_policy(invalid)
+    X_RL = inverse_pose(_rig(X_LR))
+    s, Z, seen = measured_points(s, Z)
+    s4, Z_r = _both_images(s, Z, X_RL)
+    seen = seen & (Z_r > 0.0)
+    L = stereo_interaction_matrix(s4, Z, np.where(seen, Z_r, 1.0), X_LR)
+    s4_star = s4
+    if s_star is not None or Z_star is not None:
+        message = ("stereo features: a target point is behind a camera at the "
+                   "desired pose")
+        s4_star, Zd_r = _both_images(*desired_points(s_star, Z_star, Z.shape[-1],
+                                                     message), X_RL)
+        if not np.all(Zd_r > 0.0):
+            raise ValueError(message)
+    s4, s4_star = np.broadcast_arrays(s4, s4_star)
+    return mark_lost(FeatureSet(s=s4.copy(), s_star=s4_star.copy(), L=L),
+                     np.all(seen, axis=-1), invalid,
+                     "stereo features: a target point is on or behind a camera "
+                     "plane (Z ≤ 0)")
+
+
 def stereo_point_features(X_LO, p_OP, X_LR, X_LdO=None, *, invalid="raise"):
     """FeatureSet of the target points in both images of the rig.
+
+    Projects the points into the left camera (``project_points``) at X_LO and
+    X_LdO and returns ``stereo_features_from_points`` of them.
 
     Args:
         X_LO: (..., 4, 4) target pose in the left camera frame.
@@ -109,17 +176,6 @@ def stereo_point_features(X_LO, p_OP, X_LR, X_LdO=None, *, invalid="raise"):
             gives "raise" a ValueError, or "nan" (s NaN, L 0: FEATURES_LOST).
     """
     check_invalid_policy(invalid)
-    s, Z_l, Z_r = project_stereo(X_LO, p_OP, X_LR)
-    ok = np.all((Z_l > 0.0) & (Z_r > 0.0), axis=-1)
-    L = stereo_interaction_matrix(s, np.where(Z_l > 0.0, Z_l, 1.0),
-                                  np.where(Z_r > 0.0, Z_r, 1.0), X_LR)
-    s_star = s
-    if X_LdO is not None:
-        s_star, Zd_l, Zd_r = project_stereo(X_LdO, p_OP, X_LR)
-        if not np.all((Zd_l > 0.0) & (Zd_r > 0.0)):
-            raise ValueError("stereo_point_features: a target point is behind a "
-                             "camera at the desired pose")
-    s, s_star = np.broadcast_arrays(s, s_star)
-    return mark_lost(FeatureSet(s=s.copy(), s_star=s_star.copy(), L=L), ok, invalid,
-                     "stereo_point_features: a target point is on or behind a "
-                     "camera plane (Z ≤ 0)")
+    s, Z = project_points(X_LO, p_OP)
+    s_star, Z_star = (None, None) if X_LdO is None else project_points(X_LdO, p_OP)
+    return stereo_features_from_points(s, Z, s_star, Z_star, X_LR, invalid=invalid)

@@ -5,3 +5,9 @@ from drake_vs.interaction.analytic import (
     PointInteractionEstimator,
     with_interaction_mode,
 )
+
+__all__ = [
+    "INTERACTION_MODES",
+    "PointInteractionEstimator",
+    "with_interaction_mode",
+]

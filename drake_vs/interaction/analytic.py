@@ -6,7 +6,8 @@
 - ``mean``: L̂ = (L(s, Z) + L(s*, Z*)) / 2, recomputed at every step.
 
 ``PointInteractionEstimator`` does this for image points from (s, Z);
-``with_interaction_mode`` for any feature function of the target pose.
+``with_interaction_mode`` for any feature function: of the target pose (L* at
+X_CdO), or of measured points (L* at s*, Z*).
 """
 
 import numpy as np
@@ -53,26 +54,39 @@ class PointInteractionEstimator:
         return 0.5 * (L_current + self.L_desired)
 
 
-def with_interaction_mode(feature_function, mode, X_CdO):
-    """The L̂ of ``mode`` for a feature function of the target pose.
+def with_interaction_mode(feature_function, mode, *goal_arguments):
+    """The L̂ of ``mode`` for any feature function.
 
     Args:
-        feature_function: X_CO (4, 4) → FeatureSet (its L is L_s at X_CO).
+        feature_function: (*arguments) → FeatureSet, its L being L_s at those
+            arguments: a function of the target pose X_CO, or of measured points
+            (s, Z), or of anything else. Functions that return (FeatureSet, flags)
+            must be unwrapped by the caller.
         mode: one of INTERACTION_MODES.
-        X_CdO: (4, 4) the desired pose, where L* = L_s(X_CdO) is taken once.
+        *goal_arguments: the arguments of ``feature_function`` at the goal, where
+            L* = feature_function(*goal_arguments).L is taken once: the desired
+            pose X_CdO, or the desired points and depths s*, Z*. Not used (may be
+            left out) for "current".
 
     Returns:
-        X_CO → FeatureSet with the same s, s* and L̂ = L_s(X_CO) (current), L*
-        (desired) or (L_s(X_CO) + L*) / 2 (mean).
+        A function of the same arguments as ``feature_function``, giving its
+        FeatureSet with the same s, s* and L̂ = L_s (current), L* (desired) or
+        (L_s + L*) / 2 (mean).
+
+    Raises:
+        ValueError: an unknown mode, or no goal arguments for "desired" or "mean".
     """
     if mode not in INTERACTION_MODES:
         raise ValueError(f"unknown interaction mode {mode!r}; expected one of "
                          f"{INTERACTION_MODES}")
     if mode == "current":
         return feature_function
-    L_star = feature_function(np.asarray(X_CdO, dtype=float)).L
+    if not goal_arguments:
+        raise ValueError(f"interaction mode {mode!r} needs the goal arguments of the "
+                         "feature function (where L* is taken)")
+    L_star = feature_function(*goal_arguments).L
 
-    def estimated(X_CO):
-        f = feature_function(X_CO)
+    def estimated(*arguments, **keywords):
+        f = feature_function(*arguments, **keywords)
         return f._replace(L=L_star if mode == "desired" else 0.5 * (f.L + L_star))
     return estimated

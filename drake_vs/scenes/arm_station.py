@@ -1,12 +1,12 @@
 """The Viper 850 work cell in a diagram: arm, floor, target plate and a SceneGraph
 that renders, driven by a joint-velocity command (layer 4).
 
-Two ways to turn the command q̇ into motion (drake-facts §2c):
+Two ways to turn the command q̇ into motion:
 
-* ``"kinematic"`` (pattern C): q = ∫ q̇ by an ``Integrator``; the plant is not in
+* ``"kinematic"``: q = ∫ q̇ by an ``Integrator``; the plant is not in
   the builder, its geometry follows q through ``MultibodyPositionToGeometryPose``.
   Exact and cheap: the one for tests of the servo laws.
-* ``"dynamic"`` (pattern A): a discrete ``MultibodyPlant`` with the arm's own
+* ``"dynamic"``: a discrete ``MultibodyPlant`` with the arm's own
   joint PD controllers (``PdControllerGains`` on each actuator, torques clipped
   at the URDF effort limits) tracking the desired state [q_d; q̇_d], with
   q_d = ∫ q̇ and q̇_d = q̇. Gravity is switched off for the arm, which is
@@ -32,6 +32,7 @@ from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.primitives import Demultiplexer, Integrator, Multiplexer, PassThrough
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
+from drake_vs.checks import check_choice, check_positive, check_shape
 from drake_vs.models import ConfigureParser
 from drake_vs.scenes.arm import AddFloor, AddTarget, AddViper850
 
@@ -81,10 +82,11 @@ class ArmStation:
 
 
 def _per_joint(name, values, n):
-    values = np.asarray(values, dtype=float).reshape(-1)
+    """(n,) finite values ≥ 0, from one value (for every joint) or n."""
+    values = check_shape(name, [values] if np.isscalar(values) else values, (None,))
     if values.size == 1:
         values = np.full(n, values[0])
-    if values.shape != (n,) or not np.all(np.isfinite(values)) or np.any(values < 0):
+    if values.shape != (n,) or np.any(values < 0):
         raise ValueError(f"{name}: expected 1 or {n} finite values ≥ 0, got {values}")
     return values
 
@@ -110,15 +112,10 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         ValueError: an unknown ``dynamics``, a q_initial not of 6 finite values,
             a non-positive time_step, bad gains.
     """
-    if dynamics not in ARM_DYNAMICS:
-        raise ValueError(f"dynamics: unknown {dynamics!r}; expected one of {ARM_DYNAMICS}")
-    q_initial = np.asarray(q_initial, dtype=float).reshape(-1)
-    if q_initial.shape != (6,) or not np.all(np.isfinite(q_initial)):
-        raise ValueError(f"q_initial: expected 6 finite angles, got {q_initial}")
-    dynamic = dynamics == "dynamic"
-    if dynamic and not (np.isfinite(time_step) and time_step > 0):
-        raise ValueError(f"time_step: must be positive, got {time_step!r}")
+    dynamic = check_choice("dynamics", dynamics, ARM_DYNAMICS) == "dynamic"
+    q_initial = check_shape("q_initial", q_initial, (6,))
     if dynamic:
+        time_step = check_positive("time_step", time_step)
         gains = pd_gains or PdGains()
         kp, kd = (_per_joint(f"pd_gains.{name}", getattr(gains, name), 6)
                   for name in ("kp", "kd"))
@@ -180,7 +177,8 @@ def _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd):
     rendered model, its arm has the same model instance index."""
     contact_scene_graph = builder.AddNamedSystem("contact_scene_graph", SceneGraph())
     plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph, X_WO)
-    # Not GetJointActuatorIndices(arm): before Finalize it returns [] (drake-facts §2c).
+    # Not GetJointActuatorIndices(arm): before Finalize that returns [] for a model
+    # instance. All the plant's actuators are the arm's six, in joint order.
     for i, index in enumerate(plant.GetJointActuatorIndices()):
         plant.get_mutable_joint_actuator(index).set_controller_gains(
             PdControllerGains(p=kp[i], d=kd[i]))

@@ -13,3 +13,24 @@ from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
 from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
 from drake_vs.systems.visual_servo_controller import VisualServoController
+
+__all__ = [
+    "CameraPathVisualizer",
+    "EssentialEstimator",
+    "FeatureDetector",
+    "FeatureTrajectorySource",
+    "FeaturesFromPose",
+    "FeaturesFromVectors",
+    "FramePoseFromPositions",
+    "FreeFlyingCamera",
+    "HomographyEstimator",
+    "InteractionMatrixEstimator",
+    "JointSpaceMapper",
+    "PartitionedController",
+    "PointProjector",
+    "PoseEstimator",
+    "PoseFeatures",
+    "StereoDepthEstimator",
+    "SwitchingController",
+    "VisualServoController",
+]

@@ -6,9 +6,9 @@ from pydrake.geometry import Rgba
 from pydrake.systems.framework import LeafSystem
 
 from drake_vs.camera_model import PinholeCamera
+from drake_vs.checks import check_non_negative, check_positive
 from drake_vs.reporting.meshcat_geometry import frustum_corners, tube_mesh
-from drake_vs.systems._ports import (
-    check_non_negative, check_period, check_positive, rigid_transform_value)
+from drake_vs.systems._ports import rigid_transform_value
 
 # The path is a 4×N array: the sample times (row 0), then p_WC (rows 1–3).
 _EMPTY_PATH = np.zeros((4, 0))
@@ -58,15 +58,19 @@ class CameraPathVisualizer(LeafSystem):
         line_width: the line width in pixels (WebGL may draw 1 px regardless).
         tube_radius: the radius of the tube drawn along the path [m]; 0 for none
             (and no start frustum).
+        path_redraw_period: how often the periodic publish redraws the path [s]
+            (a multiple of ``period``; None: every period). Each redraw sends the
+            whole path, so a long run recorded offline redraws it rarely and gets
+            the whole path from a final ``ForcedPublish``, which always draws it.
     """
 
     def __init__(self, meshcat, camera: PinholeCamera, *, period: float, path="/camera",
                  frustum_depth=0.08, color=Rgba(1, 0.5, 0, 1), line_width=3.0,
-                 tube_radius=0.0):
+                 tube_radius=0.0, path_redraw_period=None):
         super().__init__()
         self._meshcat = meshcat
         self._camera = camera
-        self._period = check_period("CameraPathVisualizer period", period)
+        self._period = check_positive("CameraPathVisualizer period", period)
         self._frustum_depth = check_positive("CameraPathVisualizer frustum_depth",
                                              frustum_depth)
         self._path = path.rstrip("/")
@@ -74,11 +78,14 @@ class CameraPathVisualizer(LeafSystem):
         self._line_width = float(line_width)
         self._tube_radius = check_non_negative("CameraPathVisualizer tube_radius",
                                                tube_radius)
+        self._redraw_every = 1 if path_redraw_period is None else max(1, round(
+            check_positive("CameraPathVisualizer path_redraw_period",
+                           path_redraw_period) / self._period))
         self._pose_port = self.DeclareAbstractInputPort("X_WC", rigid_transform_value())
         self._path_index = self.DeclareAbstractState(AbstractValue.Make(_EMPTY_PATH))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._Append)
         self.DeclareForcedUnrestrictedUpdateEvent(self._Append)
-        self.DeclarePeriodicPublishEvent(self._period, 0.0, self._Publish)
+        self.DeclarePeriodicPublishEvent(self._period, 0.0, self._PublishPeriodic)
         self.DeclareForcedPublishEvent(self._Publish)
 
         corners = frustum_corners(camera, self._frustum_depth)
@@ -127,12 +134,17 @@ class CameraPathVisualizer(LeafSystem):
     def _Append(self, context, state):
         state.get_mutable_abstract_state(self._path_index).set_value(self._samples(context))
 
-    def _Publish(self, context):
+    def _PublishPeriodic(self, context):
+        tick = round(context.get_time() / self._period)
+        self._Publish(context, draw_path=tick % self._redraw_every == 0)
+
+    def _Publish(self, context, draw_path=True):
         stored = context.get_abstract_state(self._path_index).get_value()
         if self._tube_radius > 0 and stored.shape[1] == 0:
             self._meshcat.SetTransform(f"{self._path}/start_frustum",
                                        self._pose_port.Eval(context))
-        self.DrawPath(self._samples(context)[1:])
+        if draw_path:
+            self.DrawPath(self._samples(context)[1:])
         self._meshcat.SetTransform(self.frustum_path, self._pose_port.Eval(context),
                                    time_in_recording=context.get_time())
 

@@ -12,17 +12,19 @@ from drake_vs.estimation import (
     estimate_homography,
     estimate_pose_pnp,
 )
+from drake_vs.checks import check_shape
 from drake_vs.systems._ports import rigid_transform_value
 
 
-def _points(name, values, dim):
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 2 or values.shape[1] != dim or len(values) == 0:
-        raise ValueError(f"{name} must be an (n, {dim}) array, got shape {values.shape}")
+def check_point_array(name, values, dim):
+    """A finite (n ≥ 1, dim) array of points."""
+    values = check_shape(name, values, (None, dim))
+    if len(values) == 0:
+        raise ValueError(f"{name}: expected at least one point")
     return values
 
 
-class _Estimator(LeafSystem):
+class ImagePointEstimator(LeafSystem):
     """features (+ visibility) → one estimate per context, in a cache entry."""
 
     def __init__(self, num_points, extra_inputs=()):
@@ -62,7 +64,7 @@ class _Estimator(LeafSystem):
         output.SetAtIndex(0, 1.0 if ok else 0.0)
 
 
-class PoseEstimator(_Estimator):
+class PoseEstimator(ImagePointEstimator):
     """The target pose X_CO from its image points and its model, by PnP.
 
     .. pydrake_system::
@@ -90,7 +92,7 @@ class PoseEstimator(_Estimator):
     """
 
     def __init__(self, *, p_OP, method="auto"):
-        p_OP = _points("p_OP", p_OP, 3)
+        p_OP = check_point_array("p_OP", p_OP, 3)
         super().__init__(len(p_OP))
         self._p_OP, self._method = p_OP, method
         estimate_pose_pnp(p_OP, np.zeros((len(p_OP), 2)), method=method)  # Checks.
@@ -114,7 +116,7 @@ class PoseEstimator(_Estimator):
         output.SetAtIndex(0, result.rms if status == EstimationStatus.OK else 0.0)
 
 
-class HomographyEstimator(_Estimator):
+class HomographyEstimator(ImagePointEstimator):
     """The partial pose between the current and the desired image from the
     homography of the target plane (34.26–34.29), for 2.5-D servoing.
 
@@ -151,7 +153,7 @@ class HomographyEstimator(_Estimator):
 
     def __init__(self, *, desired_features, n_star_hint=(0.0, 0.0, 1.0),
                  reference_s_star=None):
-        s_star = _points("desired_features",
+        s_star = check_point_array("desired_features",
                          np.asarray(desired_features, dtype=float).reshape(-1, 2), 2)
         super().__init__(len(s_star))
         self._s_star = s_star

@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
 
 from drake_vs.camera_model import RENDERED_PIXEL_OFFSET, PinholeCamera
+from drake_vs.checks import check_positive
 from drake_vs.vision import disks as _disks
 from drake_vs.vision.disks import DEFAULT_COLORS, DiskColor
 
@@ -86,15 +87,12 @@ class FeatureDetector(LeafSystem):
         if not colors or not all(isinstance(c, DiskColor) for c in colors):
             raise ValueError("FeatureDetector colors must be a non-empty sequence "
                              "of DiskColor")
-        for name, value in (("min_area_px", min_area_px), ("max_aspect", max_aspect),
-                            ("depth_radius_px", depth_radius_px)):
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"FeatureDetector {name} must be positive, got {value}")
+        self._min_area_px = check_positive("FeatureDetector min_area_px", min_area_px)
+        self._max_aspect = check_positive("FeatureDetector max_aspect", max_aspect)
+        self._depth_radius_px = check_positive("FeatureDetector depth_radius_px",
+                                               depth_radius_px)
         self._camera = camera
         self._colors = colors
-        self._min_area_px = float(min_area_px)
-        self._max_aspect = float(max_aspect)
-        self._depth_radius_px = float(depth_radius_px)
         self._pixel_offset = float(pixel_offset)
         self.num_points = n = len(colors)
 

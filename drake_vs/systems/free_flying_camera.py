@@ -6,9 +6,10 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_vs.checks import check_positive
 from drake_vs.control.law import saturate_twist
 from drake_vs.spatial import se3_exp
-from drake_vs.systems._ports import check_period, rigid_transform_value
+from drake_vs.systems._ports import rigid_transform_value
 
 # The state: [R_WC | p_WC] as a row-major 3×4 matrix (12), then the time of the
 # last update (1).
@@ -49,13 +50,11 @@ class FreeFlyingCamera(LeafSystem):
     def __init__(self, *, period, X_WC_initial=RigidTransform(),
                  max_linear_speed=np.inf, max_angular_speed=np.inf):
         super().__init__()
-        self._period = check_period("FreeFlyingCamera period", period)
-        for name, value in (("max_linear_speed", max_linear_speed),
-                            ("max_angular_speed", max_angular_speed)):
-            if not value > 0:
-                raise ValueError(f"FreeFlyingCamera {name} must be positive, got {value}")
-        self._max_linear_speed = float(max_linear_speed)
-        self._max_angular_speed = float(max_angular_speed)
+        self._period = check_positive("FreeFlyingCamera period", period)
+        self._max_linear_speed = check_positive(
+            "FreeFlyingCamera max_linear_speed", max_linear_speed, allow_inf=True)
+        self._max_angular_speed = check_positive(
+            "FreeFlyingCamera max_angular_speed", max_angular_speed, allow_inf=True)
         initial = np.append(X_WC_initial.GetAsMatrix34().ravel(), 0.0)
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)

@@ -5,14 +5,21 @@ import math
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
+from drake_vs.checks import check_choice
 from drake_vs.control.diagnostics import condition_number
 from drake_vs.control.law import DEFAULT_RCOND, pseudo_inverse
-from drake_vs.interaction.analytic import PointInteractionEstimator
-from drake_vs.systems._ports import export_split
+from drake_vs.interaction.analytic import INTERACTION_MODES, PointInteractionEstimator
+from drake_vs.systems._ports import PackedLayout, export_split
+
+
+def _layout(k):
+    """The packed estimate of k features (the outputs, in packing order)."""
+    return PackedLayout([("interaction_matrix_pinv", 6 * k), ("condition_number", 1),
+                         ("rank", 1), ("interaction_matrix", 6 * k)])
 
 
 class _Estimate(LeafSystem):
-    """Computes [L̂⁺, cond, rank, L̂] packed; the Diagram names the parts."""
+    """Computes the parts of _layout(k) packed; the Diagram names them."""
 
     def __init__(self, estimator, rcond):
         super().__init__()
@@ -20,31 +27,34 @@ class _Estimate(LeafSystem):
         self._rcond = rcond
         k = estimator.num_features
         self._k = k
+        self._layout = _layout(k)
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._Z_port = self.DeclareVectorInputPort("depths", k // 2)
         if estimator.mode == "desired":  # L(s*, Z*) and all it gives, once.
-            self._constant = self._Pack(estimator.L_desired)
+            L_desired = estimator.L_desired
             self.DeclareVectorOutputPort(
-                "estimate", 12 * k + 2,
-                lambda context, output: output.SetFromVector(self._constant),
+                "estimate", self._layout.size,
+                lambda context, output: self._Write(output, L_desired),
                 prerequisites_of_calc={self.nothing_ticket()})
         else:
-            self.DeclareVectorOutputPort("estimate", 12 * k + 2, self._Calc)
+            self.DeclareVectorOutputPort("estimate", self._layout.size, self._Calc)
 
-    def _Pack(self, L):
+    def _Write(self, output, L):
         L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
-        return np.concatenate(
-            [L_pinv.ravel(), (condition_number(sv, rank), rank), L.ravel()])
+        self._layout.write(output, interaction_matrix_pinv=L_pinv.ravel(),
+                           condition_number=(condition_number(sv, rank),), rank=(rank,),
+                           interaction_matrix=L.ravel())
 
     def _Calc(self, context, output):
         s = self._s_port.Eval(context)
         Z = self._Z_port.Eval(context)
         if math.isfinite(s @ s + Z @ Z) and Z.min() > 0.0:
-            output.SetFromVector(self._Pack(self._estimator(s, Z)))
+            self._Write(output, self._estimator(s, Z))
         else:  # L̂ cannot be formed: say so, with zeros rather than NaN.
-            packed = np.zeros(12 * self._k + 2)
-            packed[6 * self._k] = np.inf
-            output.SetFromVector(packed)
+            zeros = np.zeros(6 * self._k)
+            self._layout.write(output, interaction_matrix_pinv=zeros,
+                               condition_number=(math.inf,), rank=(0,),
+                               interaction_matrix=zeros)
 
 
 class InteractionMatrixEstimator(Diagram):
@@ -79,13 +89,11 @@ class InteractionMatrixEstimator(Diagram):
 
     def __init__(self, *, mode, desired_features, desired_depths, rcond=DEFAULT_RCOND):
         super().__init__()
+        check_choice("mode", mode, INTERACTION_MODES)
         estimator = PointInteractionEstimator(mode, desired_features, desired_depths)
-        k = estimator.num_features
         builder = DiagramBuilder()
         estimate = builder.AddNamedSystem("estimate", _Estimate(estimator, float(rcond)))
         for name in ("features", "depths"):
             builder.ExportInput(estimate.GetInputPort(name), name)
-        export_split(builder, estimate.GetOutputPort("estimate"), [
-            ("interaction_matrix_pinv", 6 * k), ("condition_number", 1), ("rank", 1),
-            ("interaction_matrix", 6 * k)])
+        export_split(builder, estimate.GetOutputPort("estimate"), estimate._layout)
         builder.BuildInto(self)

@@ -12,6 +12,12 @@ from pydrake.systems.framework import (
     ValueProducer,
 )
 
+from drake_vs.checks import (
+    check_choice,
+    check_integer,
+    check_non_negative,
+    check_positive,
+)
 from drake_vs.control.joint_space import (
     direct_joint_law,
     joint_limit_avoidance_gradient,
@@ -21,7 +27,6 @@ from drake_vs.control.joint_space import (
 from drake_vs.control.joint_limits import position_limited_velocity_bounds
 from drake_vs.control.law import DEFAULT_RCOND
 from drake_vs.spatial import reorder_twist
-from drake_vs.systems._ports import check_positive
 
 _MODES = ("twist", "direct")
 
@@ -116,28 +121,20 @@ class JointSpaceMapper(LeafSystem):
         super().__init__()
         if not plant.is_finalized():
             raise ValueError("JointSpaceMapper needs a finalized MultibodyPlant")
-        if mode not in _MODES:
-            raise ValueError(f"mode must be one of {_MODES}, got {mode!r}")
-        if not (np.isfinite(damping) and damping >= 0.0):
-            raise ValueError(f"damping must be finite and ≥ 0, got {damping!r}")
-        if not (np.isfinite(singular_threshold) and singular_threshold >= 0.0):
-            raise ValueError(
-                f"singular_threshold must be finite and ≥ 0, got {singular_threshold!r}")
-        if not (np.isfinite(joint_limit_gain) and joint_limit_gain >= 0.0):
-            raise ValueError(
-                f"joint_limit_gain must be finite and ≥ 0, got {joint_limit_gain!r}")
-        if position_limit_time_constant is not None:
-            check_positive("position_limit_time_constant", position_limit_time_constant)
-        self._limit_tau = position_limit_time_constant
+        self._mode = check_choice("mode", mode, _MODES)
+        self._damping = check_non_negative("damping", damping)
+        self._singular_threshold = check_non_negative("singular_threshold",
+                                                      singular_threshold)
+        self._joint_limit_gain = check_non_negative("joint_limit_gain", joint_limit_gain)
+        self._limit_tau = (
+            None if position_limit_time_constant is None
+            else check_positive("position_limit_time_constant",
+                                position_limit_time_constant))
         self._plant = plant
         self._frame = camera_frame
         self._instance = model_instance
         self._plant_context = plant.CreateDefaultContext()
-        self._damping = float(damping)
-        self._singular_threshold = float(singular_threshold)
         self._rcond = float(rcond)
-        self._joint_limit_gain = float(joint_limit_gain)
-        self._mode = mode
 
         nq = plant.num_positions(model_instance)
         nv = plant.num_velocities(model_instance)
@@ -178,12 +175,9 @@ class JointSpaceMapper(LeafSystem):
             self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
             prerequisites.add(self._twist_port.ticket())
         else:
-            if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
-                raise ValueError(
-                    f"num_features must be a positive integer, got {num_features!r}")
-            check_positive("gain", gain)
-            self._k = int(num_features)
-            self._gain_index = self.DeclareNumericParameter(BasicVector([float(gain)]))
+            self._k = check_integer("num_features", num_features, minimum=1)
+            gain = check_positive("gain", gain)
+            self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
             self._error_port = self.DeclareVectorInputPort("error", self._k)
             self._L_port = self.DeclareVectorInputPort("interaction_matrix", 6 * self._k)
             prerequisites |= {self._error_port.ticket(), self._L_port.ticket(),
@@ -212,7 +206,7 @@ class JointSpaceMapper(LeafSystem):
         """Sets λ in ``context`` (mode="direct")."""
         if self._mode != "direct":
             raise RuntimeError("set_gain is for mode='direct'")
-        check_positive("gain", gain)
+        gain = check_positive("gain", gain)
         context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
 
     def CalcCameraJacobian(self, q):

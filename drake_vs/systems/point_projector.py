@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
+from drake_vs.checks import check_shape
 from drake_vs.features.points import project_points
 from drake_vs.systems._ports import export_split, rigid_transform_value
 
@@ -75,11 +76,9 @@ class PointProjector(Diagram):
 
     def __init__(self, *, p_OP, X_WO=RigidTransform(), camera=None):
         super().__init__()
-        p_OP = np.asarray(p_OP, dtype=float)
-        if p_OP.ndim != 2 or p_OP.shape[1] != 3 or p_OP.shape[0] < 1:
-            raise ValueError(f"PointProjector p_OP must have shape (N, 3), got {p_OP.shape}")
-        if not np.all(np.isfinite(p_OP)):
-            raise ValueError("PointProjector p_OP must be finite")
+        p_OP = check_shape("PointProjector p_OP", p_OP, (None, 3))
+        if p_OP.shape[0] < 1:
+            raise ValueError("PointProjector p_OP: needs at least one point")
         self.num_points = p_OP.shape[0]
         builder = DiagramBuilder()
         projection = builder.AddNamedSystem("projection", _Projection(p_OP, X_WO, camera))

@@ -4,24 +4,33 @@ feature function of the pose (2.5-D, polar, spherical, … on the free camera)."
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
+from drake_vs.checks import check_choice, check_integer
 from drake_vs.control.diagnostics import condition_number
 from drake_vs.control.law import DEFAULT_RCOND, pseudo_inverse
 from drake_vs.features.pose import POSE_FEATURES, pose_feature
-from drake_vs.systems._ports import export_split, rigid_transform_value, to_matrix
+from drake_vs.systems._ports import (
+    PackedLayout,
+    export_split,
+    rigid_transform_value,
+    to_matrix,
+)
 
 
-def _parts(k):
-    return (("features", k), ("desired_features", k), ("interaction_matrix", 6 * k),
-            ("interaction_matrix_pinv", 6 * k), ("condition_number", 1))
+def _layout(k):
+    """The packed values of k features (the outputs, in packing order)."""
+    return PackedLayout([("features", k), ("desired_features", k),
+                         ("interaction_matrix", 6 * k),
+                         ("interaction_matrix_pinv", 6 * k), ("condition_number", 1)])
 
 
 class _FeatureValues(LeafSystem):
-    """Computes the packed parts of _parts(k) from its inputs; the Diagrams below
+    """Computes the parts of _layout(k) packed from its inputs; the Diagrams below
     name them. ``inputs``: (name, size) pairs, size None for the abstract X_CO."""
 
     def __init__(self, function, k, rcond, inputs):
         super().__init__()
         self._function, self._k, self._rcond = function, k, rcond
+        self._layout = _layout(k)
         self._ports = []
         for name, size in inputs:
             if size is None:
@@ -30,31 +39,30 @@ class _FeatureValues(LeafSystem):
             else:
                 port = self.DeclareVectorInputPort(name, size)
                 self._ports.append((name, port, lambda value: value))
-        self.DeclareVectorOutputPort("values", sum(n for _, n in _parts(k)), self._Calc)
+        self.DeclareVectorOutputPort("values", self._layout.size, self._Calc)
 
     def _Calc(self, context, output):
         f = self._function(*(convert(port.Eval(context))
                              for _, port, convert in self._ports))
         L = np.asarray(f.L, dtype=float).reshape(self._k, 6)
         L_pinv, rank, sv = pseudo_inverse(L, self._rcond)
-        output.SetFromVector(np.concatenate([
-            np.asarray(f.s, dtype=float).reshape(self._k),
-            np.asarray(f.s_star, dtype=float).reshape(self._k), L.ravel(),
-            L_pinv.ravel(), [condition_number(sv, rank)]]))
+        self._layout.write(
+            output, features=np.asarray(f.s, dtype=float).reshape(self._k),
+            desired_features=np.asarray(f.s_star, dtype=float).reshape(self._k),
+            interaction_matrix=L.ravel(), interaction_matrix_pinv=L_pinv.ravel(),
+            condition_number=(condition_number(sv, rank),))
 
 
 def _build_features(diagram, function, num_features, rcond, inputs):
     if not callable(function):
         raise TypeError("feature_function must be callable and return a FeatureSet")
-    if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
-        raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
-    k = int(num_features)
+    k = check_integer("num_features", num_features, minimum=1)
     builder = DiagramBuilder()
     values = builder.AddNamedSystem(
         "values", _FeatureValues(function, k, float(rcond), inputs))
     for name, _ in inputs:
         builder.ExportInput(values.GetInputPort(name), name)
-    export_split(builder, values.GetOutputPort("values"), _parts(k))
+    export_split(builder, values.GetOutputPort("values"), values._layout)
     builder.BuildInto(diagram)
 
 
@@ -120,9 +128,10 @@ class FeaturesFromVectors(Diagram):
     def __init__(self, *, input_sizes, feature_function, num_features,
                  rcond=DEFAULT_RCOND):
         super().__init__()
-        inputs = [(str(name), int(size)) for name, size in input_sizes]
-        if not inputs or any(size <= 0 for _, size in inputs):
-            raise ValueError(f"input_sizes must list (name, size > 0), got {input_sizes!r}")
+        inputs = [(str(name), check_integer(f"input_sizes[{name!r}]", size, minimum=1))
+                  for name, size in input_sizes]
+        if not inputs:
+            raise ValueError("input_sizes: must list at least one (name, size)")
         _build_features(self, feature_function, num_features, rcond, inputs)
 
 
@@ -153,9 +162,7 @@ class PoseFeatures(FeaturesFromPose):
     """
 
     def __init__(self, *, feature, X_CdO, rcond=DEFAULT_RCOND):
-        if feature not in POSE_FEATURES:
-            raise ValueError(
-                f"unknown pose feature {feature!r}; expected one of {POSE_FEATURES}")
+        check_choice("feature", feature, POSE_FEATURES)
         X_CdO = to_matrix(X_CdO)
         super().__init__(
             feature_function=lambda X_CO: pose_feature(feature, X_CO, X_CdO),

@@ -7,13 +7,13 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_vs.checks import check_non_negative, check_positive
 from drake_vs.control.partitioned import longest_segment_pair, partitioned_velocity
 from drake_vs.control.status import ServoStatus
 from drake_vs.control.switching import ServoLaw, SwitchingState, switching_step
 from drake_vs.features.points import point_interaction_matrix
 from drake_vs.interaction.analytic import PointInteractionEstimator
-from drake_vs.systems._ports import (
-    check_non_negative, check_period, check_positive, rigid_transform_value)
+from drake_vs.systems._ports import rigid_transform_value
 
 _NOT_FINITE = (FloatingPointError, ValueError, np.linalg.LinAlgError)
 
@@ -28,7 +28,7 @@ class _PointServo(LeafSystem):
         if k < 6 or k % 2:
             raise ValueError(f"desired_features must hold ≥ 3 points (x, y), got {k} values")
         self._k, self._n = k, k // 2
-        self._period = check_period("controller period", period)
+        self._period = check_positive(f"{type(self).__name__} period", period)
         self._threshold = check_non_negative("convergence_threshold",
                                              convergence_threshold)
         self._s_port = self.DeclareVectorInputPort("features", k)

@@ -5,10 +5,10 @@ import numpy as np
 
 from drake_vs.estimation import estimate_essential, triangulate_stereo
 from drake_vs.spatial import theta_u_from_rotation
-from drake_vs.systems.estimators import _Estimator, _points
+from drake_vs.systems.estimators import ImagePointEstimator, check_point_array
 
 
-class EssentialEstimator(_Estimator):
+class EssentialEstimator(ImagePointEstimator):
     """The current camera's rotation and translation direction relative to the
     desired one from the epipolar geometry of the matched points.
 
@@ -39,7 +39,7 @@ class EssentialEstimator(_Estimator):
     """
 
     def __init__(self, *, desired_features, min_parallax=3e-3):
-        s_star = _points("desired_features",
+        s_star = check_point_array("desired_features",
                          np.asarray(desired_features, dtype=float).reshape(-1, 2), 2)
         super().__init__(len(s_star))
         self._s_star, self._min_parallax = s_star, float(min_parallax)
@@ -67,7 +67,7 @@ class EssentialEstimator(_Estimator):
         return calc
 
 
-class StereoDepthEstimator(_Estimator):
+class StereoDepthEstimator(ImagePointEstimator):
     """Depths of matched points by triangulation from a calibrated stereo pair.
 
     .. pydrake_system::

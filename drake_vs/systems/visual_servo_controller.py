@@ -1,14 +1,12 @@
 """The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), with the optional
 feed-forward −L̂⁺ ∂ê/∂t (34.31), sampled periodically."""
 
-
-import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_vs.checks import check_integer, check_non_negative, check_positive
 from drake_vs.control.law import DEFAULT_RCOND
 from drake_vs.control.servo import servo_step
 from drake_vs.control.status import ServoStatus
-from drake_vs.systems._ports import check_non_negative, check_period, check_positive
 
 
 class VisualServoController(LeafSystem):
@@ -58,18 +56,16 @@ class VisualServoController(LeafSystem):
                  convergence_threshold=0.0, max_condition_number=1.0 / DEFAULT_RCOND,
                  convergence_start_time=0.0):
         super().__init__()
-        if not (isinstance(num_features, (int, np.integer)) and num_features > 0):
-            raise ValueError(f"num_features must be a positive integer, got {num_features!r}")
-        check_positive("gain", gain)
-        self._period = check_period("controller period", period)
-        k = int(num_features)
+        k = check_integer("num_features", num_features, minimum=1)
+        gain = check_positive("gain", gain)
+        self._period = check_positive("VisualServoController period", period)
         self._k = k
         self._convergence_threshold = check_non_negative("convergence_threshold",
                                                          convergence_threshold)
         self._convergence_start_time = check_non_negative("convergence_start_time",
                                                           convergence_start_time)
         self._max_condition_number = float(max_condition_number)
-        self._gain_index = self.DeclareNumericParameter(BasicVector([float(gain)]))
+        self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._s_star_port = self.DeclareVectorInputPort("desired_features", k)
         self._L_pinv_port = self.DeclareVectorInputPort("interaction_matrix_pinv", 6 * k)
@@ -89,7 +85,7 @@ class VisualServoController(LeafSystem):
 
     def set_gain(self, context, gain):
         """Sets λ in ``context``."""
-        check_positive("gain", gain)
+        gain = check_positive("gain", gain)
         context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
 
     def _Update(self, context, discrete_state):

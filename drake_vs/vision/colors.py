@@ -3,7 +3,7 @@ and V in [0, 255]), and the target's four.
 
 Segmentation is done in HSV, not by RGB thresholds: VTK's default camera
 headlight renders obliquely seen surfaces darker, and a dark red (value ~ 90/255)
-must still be red (drake-facts §2a, lighting gotcha).
+must still be red: the shading lowers V and leaves the hue H as it was.
 """
 
 import dataclasses

@@ -95,7 +95,7 @@ def _aspect(stats_mask):
     return float(np.sqrt(lam_max / lam_min))
 
 
-def _median(values):
+def sorted_median(values):
     """np.median of a non-empty 1-D array, as a float (computed in float64); a
     sort and a pick, for the small arrays here (np.median's generality costs
     ~25 µs a call)."""
@@ -120,7 +120,7 @@ def _soft_centroid(rgb, hsv, color, blob):
     chroma = cv2.subtract(cv2.max(cv2.max(r, g), b), cv2.min(cv2.min(r, g), b))
     core = cv2.erode(comp, _SHRINK)
     inside = chroma[core > 0] if cv2.countNonZero(core) else chroma[comp > 0]
-    c_ref = _median(inside) if inside.size else 0.0
+    c_ref = sorted_median(inside) if inside.size else 0.0
     if c_ref <= 0.0:
         weight = comp.astype(np.float32)
     else:
@@ -231,4 +231,4 @@ def depth_at(depth_image, uv, radius_px: float = 2.0):
     values = values[np.isfinite(values) & (values > 0.0)]
     if values.size == 0:
         return 0.0, False
-    return _median(values), True
+    return sorted_median(values), True

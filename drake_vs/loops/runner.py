@@ -1,9 +1,11 @@
-"""Stepping a servo diagram sample by sample and recording its trace.
+"""Stepping a closed loop sample by sample and recording its trace.
 
-Every closed loop in diagrams/ exports the same outputs (``camera_twist``,
-``status``, ``error``, ``features``, ``X_CO``, ``image_points``, ``depths``,
-``condition_number``), so one runner serves them all.
+Every loop built by ``drake_vs.loops`` exports the same outputs (``camera_twist``,
+``status``, ``error``, ``features``, ``X_CO``, ``image_points``, ``depths``, and
+``condition_number`` where its law has an L̂), so one runner serves them all.
 """
+
+import dataclasses
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -12,19 +14,46 @@ from drake_vs.control.status import ServoStatus
 from drake_vs.reporting.trace import Trace
 from drake_vs.spatial import theta_u_from_rotation
 
-RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
-                  "image_points", "depths", "condition_number")
+__all__ = [
+    "OPTIONAL_RECORDED",
+    "RECORDED_PORTS",
+    "RunResult",
+    "ServoRun",
+    "pixel_error_rms",
+    "run_servo_loop",
+    "summarize_run",
+    "trace_columns",
+]
 
+RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
+                  "image_points", "depths")
 
 # Scalar outputs recorded when a diagram exports them (one column each).
 OPTIONAL_RECORDED = ("active_law",)
 
 
+@dataclasses.dataclass
+class ServoRun:
+    """What ``run_servo_loop`` returns: the trace and the status it ended with
+    (``converged``, ``max_steps``, ``features_lost`` or ``diverged``)."""
+
+    trace: Trace
+    status: str
+
+
+@dataclasses.dataclass
+class RunResult:
+    """A simulated scenario: its trace and summary (the summary.json fields)."""
+
+    trace: Trace
+    summary: dict
+
+
 def trace_columns(num_features, num_points, num_positions=0, optional=()):
-    """The trace's columns: ViSP's row layout, then status, conditioning, the
-    target points in pixels (u_i, v_i), their depths, the RMS pixel error, for
-    an arm its joint positions q1 … qn, and the optional scalars present (the
-    switching scheme's ``active_law``)."""
+    """The trace's columns: ViSP's row layout, then status, conditioning (NaN for
+    a law without an L̂), the target points in pixels (u_i, v_i), their depths,
+    the RMS pixel error, for an arm its joint positions q1 … qn, and the optional
+    scalars present (the switching scheme's ``active_law``)."""
     return (
         ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
          "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
@@ -60,42 +89,47 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     FEATURES_LOST (its outcome is then ``features_lost`` if the last sample had
     lost them), to show what the loop does without features.
 
-    ``desired_pixels`` (n, 2) are the goal image of the target points, for the
-    ``pixel_error_rms`` column. A diagram with a ``q`` output gets its entries
-    as columns q1 … qn. ``simulator_hook(simulator)``, if given, is called once
-    before the first sample (e.g. to start a Meshcat recording).
+    ``camera`` (a PinholeCamera) and ``desired_pixels`` (n, 2), the goal image of
+    the target points, give the pixel columns and ``pixel_error_rms``. A diagram
+    with a ``q`` output gets its entries as columns q1 … qn.
+    ``simulator_hook(simulator)``, if given, is called once before the first
+    sample (e.g. to start a Meshcat recording).
 
     Returns:
-        (Trace, outcome string).
+        ServoRun.
     """
     context = diagram.CreateDefaultContext()
     simulator = Simulator(diagram, context)
     port = {name: diagram.GetOutputPort(name) for name in RECORDED_PORTS}
+    cond_port = (diagram.GetOutputPort("condition_number")
+                 if diagram.HasOutputPort("condition_number") else None)
     q_port = diagram.GetOutputPort("q") if diagram.HasOutputPort("q") else None
     optional = [name for name in OPTIONAL_RECORDED if diagram.HasOutputPort(name)]
     optional_ports = [diagram.GetOutputPort(name) for name in optional]
     k_s = port["features"].size()
     n = port["depths"].size()
     n_q = q_port.size() if q_port else 0
-    # Raw samples, one row each: t, v (6), ‖e‖, X_CO as 3×4, s, status, cond, points,
-    # Z, q.
     n_o = len(optional)
-    raw = np.empty((max_steps, 1 + 6 + 1 + 12 + k_s + 2 + 2 * n + n + n_q + n_o))
+    # Raw samples, one row each: t, v (6), ‖e‖, X_CO as 3×4, s, status, cond,
+    # points, Z, q, optional. Grown by doubling: never sized by max_steps.
     cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o])
-    outcome = "max_steps"
+    raw = np.empty((min(max_steps, 256), cols[-1]))
+    status = "max_steps"
     if simulator_hook is not None:
         simulator_hook(simulator)
     simulator.Initialize()
     for k in range(max_steps):
         if k > 0:
             simulator.AdvanceTo(k * period)
+        if k == len(raw):
+            raw = np.concatenate([raw, np.empty_like(raw)])
         row = raw[k]
         # The measurements first: the controller's update below then reuses these
         # cached values, where reading them after it would compute them again.
         row[0] = context.get_time()
         row[cols[3]:cols[4]] = port["X_CO"].Eval(context).GetAsMatrix34().ravel()
         row[cols[4]:cols[5]] = port["features"].Eval(context)
-        row[cols[6]] = port["condition_number"].Eval(context)[0]
+        row[cols[6]] = cond_port.Eval(context)[0] if cond_port else np.nan
         row[cols[7]:cols[8]] = port["image_points"].Eval(context)
         row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
         if q_port:
@@ -109,17 +143,17 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         row[cols[2]] = np.sqrt(e @ e)
         row[cols[5]] = code
         if code == ServoStatus.CONVERGED:
-            outcome = "converged"
+            status = "converged"
             break
         if code == ServoStatus.FEATURES_LOST:
-            outcome = "features_lost"
+            status = "features_lost"
             if stop_when_lost:
                 break
             continue
-        outcome = "max_steps"
+        status = "max_steps"
         # cond(L̂) = inf only says that L̂ lost rank (a status): not checked here.
         if not np.all(np.isfinite(row[:cols[6]])) or Z.max() > depth_limit:
-            outcome = "diverged"
+            status = "diverged"
             break
     raw = raw[:k + 1]
 
@@ -131,4 +165,17 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         pixels.reshape(len(raw), -1), raw[:, cols[8]:cols[9]],
         pixel_error_rms(pixels, desired_pixels), raw[:, cols[9]:],
     ])
-    return Trace.FromArray(trace_columns(k_s, n, n_q, optional), data), outcome
+    return ServoRun(Trace.FromArray(trace_columns(k_s, n, n_q, optional), data), status)
+
+
+def summarize_run(run):
+    """The summary fields every loop reports, from a ServoRun."""
+    trace = run.trace
+    e_norm = trace["e_norm"]
+    depths = trace[trace.columns_with_prefix("Z")]
+    return {
+        "status": run.status, "steps": len(trace), "final_time": float(trace["t"][-1]),
+        "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
+        "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
+        "min_depth": float(depths.min()), "max_depth": float(depths.max()),
+    }

@@ -1,0 +1,60 @@
+"""Closed loops (layer 4b): every loop is a sensor × a scheme × a robot.
+
+A *sensor* adds ``Measurements`` (``AddPointSensor``, ``AddDiskCamera``), a
+*scheme* turns them into ``SchemePorts`` and a law (``AddServoScheme``, from a
+tagged scheme config of ``scheme_configs``), a *robot* turns the law's camera
+twist into motion (``AddFreeCamera``, ``AddEyeInHandArm``).
+``ExportLoopOutputs`` names the outputs that ``run_servo_loop`` records, and
+``run_and_write`` writes every loop's trace, summary, plots and Meshcat recording.
+"""
+
+from drake_vs.loops import scheme_configs
+from drake_vs.loops.built import BuiltLoop
+from drake_vs.loops.compose import AddServoScheme, ExportLoopOutputs
+from drake_vs.loops.outputs import OUTPUT_FILES, run_and_write
+from drake_vs.loops.ports import Goal, Measurements, SchemePorts
+from drake_vs.loops.robots import AddEyeInHandArm, AddFreeCamera
+from drake_vs.loops.runner import (
+    RunResult,
+    ServoRun,
+    pixel_error_rms,
+    run_servo_loop,
+    summarize_run,
+    trace_columns,
+)
+from drake_vs.loops.scenario import (
+    ServoSettings,
+    check_points_visible,
+    depth_limit,
+    load_scenario_file,
+)
+from drake_vs.loops.schemes import add_scheme, add_servo_law
+from drake_vs.loops.sensors import AddDiskCamera, AddPointSensor
+
+__all__ = [
+    "AddDiskCamera",
+    "AddEyeInHandArm",
+    "AddFreeCamera",
+    "AddPointSensor",
+    "AddServoScheme",
+    "BuiltLoop",
+    "ExportLoopOutputs",
+    "Goal",
+    "Measurements",
+    "OUTPUT_FILES",
+    "RunResult",
+    "SchemePorts",
+    "ServoRun",
+    "ServoSettings",
+    "add_scheme",
+    "add_servo_law",
+    "check_points_visible",
+    "depth_limit",
+    "load_scenario_file",
+    "pixel_error_rms",
+    "run_and_write",
+    "run_servo_loop",
+    "scheme_configs",
+    "summarize_run",
+    "trace_columns",
+]

@@ -1,0 +1,206 @@
+"""The scheme configs: one dataclass a scheme, picked in a scenario YAML by its tag
+(``scheme: !Partitioned {gain_vz: 0.5}``), as Drake's ``hardware_sim`` picks its
+model drivers. Each holds its own parameters and validates them once
+(``Validate``); the same config works on every robot.
+
+The loop-wide law settings (gain λ, period, convergence threshold) are not here:
+they belong to the scenario (``ServoSettings``), since every scheme shares them.
+"""
+
+import dataclasses
+import typing
+
+from pydrake.common.schema import Transform
+
+from drake_vs.checks import (
+    check_choice, check_non_negative, check_positive, check_transform)
+from drake_vs.interaction.analytic import INTERACTION_MODES
+
+__all__ = [
+    "DEPTH_SOURCES",
+    "Hybrid25d",
+    "Hybrid25dHomography",
+    "HybridTcXg",
+    "IbvsLines",
+    "IbvsMoments",
+    "IbvsPoints",
+    "IbvsPolar",
+    "IbvsSpherical",
+    "IbvsStereo",
+    "IbvsUvz",
+    "Partitioned",
+    "PbvsCstarTc",
+    "PbvsCto",
+    "SCHEME_CONFIGS",
+    "SchemeConfig",
+    "Switching",
+]
+
+# Where an image-point scheme's L̂ takes its depths Z: the sensor's measurement
+# (the projector's exact Z, the depth image) or the goal's Z* (34.2.2).
+DEPTH_SOURCES = ("measured", "desired")
+
+
+def _check_interaction(config, prefix):
+    check_choice(f"{prefix}.interaction", config.interaction, INTERACTION_MODES)
+
+
+@dataclasses.dataclass
+class IbvsPoints:
+    """IBVS on the target's image points (34.12): L̂ of ``interaction`` (34.2.2),
+    its Z from ``depth``; with ``planned_duration`` T > 0, toward a planned s*(t)
+    from s(0) to s* in T seconds with the feed-forward L̂⁺ ṡ* (34.5.3)."""
+
+    interaction: str = "current"
+    depth: str = "measured"
+    planned_duration: float = 0.0
+    name: typing.ClassVar[str] = "ibvs_points"
+
+    def Validate(self, prefix="scheme"):
+        _check_interaction(self, prefix)
+        check_choice(f"{prefix}.depth", self.depth, DEPTH_SOURCES)
+        check_non_negative(f"{prefix}.planned_duration", self.planned_duration)
+
+
+@dataclasses.dataclass
+class _NoParameters:
+    """A scheme with no parameters of its own."""
+
+    def Validate(self, prefix="scheme"):
+        pass
+
+
+@dataclasses.dataclass
+class PbvsCto(_NoParameters):
+    """PBVS with s = (ᶜt_o, θu) (34.22–34.23)."""
+
+    name: typing.ClassVar[str] = "pbvs_cto"
+
+
+@dataclasses.dataclass
+class PbvsCstarTc(_NoParameters):
+    """PBVS with s = (ᶜ*t_c, θu) (34.24–34.25)."""
+
+    name: typing.ClassVar[str] = "pbvs_cstar_tc"
+
+
+@dataclasses.dataclass
+class Partitioned:
+    """The partitioned law (34.4.2): α → ω_z with gain λ_ωz = ``gain_wz``, the
+    polygon's area → v_z with λ_vz = ``gain_vz``, the points → the rest."""
+
+    gain_vz: float = 0.5
+    gain_wz: float = 0.5
+    name: typing.ClassVar[str] = "partitioned"
+
+    def Validate(self, prefix="scheme"):
+        check_positive(f"{prefix}.gain_vz", self.gain_vz)
+        check_positive(f"{prefix}.gain_wz", self.gain_wz)
+
+
+@dataclasses.dataclass
+class Switching:
+    """IBVS on the points ⇄ PBVS (ᶜt_o, θu) by the thresholds γ_I, γ_P on the
+    Lyapunov functions (34.5.2); the IBVS L̂ of ``interaction``."""
+
+    gamma_I: float = 1.0
+    gamma_P: float = 4.0
+    interaction: str = "current"
+    name: typing.ClassVar[str] = "switching"
+
+    def Validate(self, prefix="scheme"):
+        check_positive(f"{prefix}.gamma_I", self.gamma_I)
+        check_positive(f"{prefix}.gamma_P", self.gamma_P)
+        _check_interaction(self, prefix)
+
+
+@dataclasses.dataclass
+class Hybrid25d(_NoParameters):
+    """2.5-D servoing (34.4.1): (x, y, log Z/Z*, θu) of the target's centre, from
+    the target pose (measured, or estimated from the image points)."""
+
+    name: typing.ClassVar[str] = "hybrid_25d"
+
+
+@dataclasses.dataclass
+class Hybrid25dHomography(_NoParameters):
+    """2.5-D servoing (34.4.1) with ᶜ*R_c and ρ_Z from the homography between the
+    current and the desired image points (34.26–34.29): no 3-D model."""
+
+    name: typing.ClassVar[str] = "hybrid_25d_homography"
+
+
+@dataclasses.dataclass
+class HybridTcXg(_NoParameters):
+    """The hybrid of [40]: (ᶜ*t_c, x_g, θu_z), x_g the image of the centre."""
+
+    name: typing.ClassVar[str] = "hybrid_tc_xg"
+
+
+@dataclasses.dataclass
+class _ImageFeatures:
+    """An image-feature scheme on the target points, any L̂ mode."""
+
+    interaction: str = "current"
+
+    def Validate(self, prefix="scheme"):
+        _check_interaction(self, prefix)
+
+
+@dataclasses.dataclass
+class IbvsPolar(_ImageFeatures):
+    """Cylindrical (ρ, θ) image points (34.16)."""
+
+    name: typing.ClassVar[str] = "ibvs_polar"
+
+
+@dataclasses.dataclass
+class IbvsSpherical(_ImageFeatures):
+    """The points on the unit sphere of the unified camera model (34.2.8)."""
+
+    name: typing.ClassVar[str] = "ibvs_spherical"
+
+
+@dataclasses.dataclass
+class IbvsUvz(_ImageFeatures):
+    """(uZ, vZ, Z) of each point [41], in normalised coordinates (K⁻¹ applied):
+    in pixels the pseudo-inverse weighs the error by KᵀK, and that cost has
+    attractive local minima for a planar target (13 stalls in 40 random starts,
+    measured)."""
+
+    name: typing.ClassVar[str] = "ibvs_uvz"
+
+
+@dataclasses.dataclass
+class IbvsStereo(_ImageFeatures):
+    """Stereo IBVS (34.2.5): the points in both cameras of a rig; ``X_LR`` is the
+    right camera in the (left, servoed) camera's frame."""
+
+    X_LR: Transform = dataclasses.field(
+        default_factory=lambda: Transform(translation=[0.1, 0.0, 0.0]))
+    name: typing.ClassVar[str] = "ibvs_stereo"
+
+    def Validate(self, prefix="scheme"):
+        super().Validate(prefix)
+        check_transform(f"{prefix}.X_LR", self.X_LR)
+
+
+@dataclasses.dataclass
+class IbvsLines(_ImageFeatures):
+    """Image lines (ρ, θ) of the target polygon's edges (34.2.7)."""
+
+    name: typing.ClassVar[str] = "ibvs_lines"
+
+
+@dataclasses.dataclass
+class IbvsMoments(_ImageFeatures):
+    """Moments (x_g, y_g, a, α) of the target polygon (34.2.7): 4 of 6 dof."""
+
+    name: typing.ClassVar[str] = "ibvs_moments"
+
+
+SCHEME_CONFIGS = (IbvsPoints, PbvsCto, PbvsCstarTc, Partitioned, Switching, Hybrid25d,
+                  Hybrid25dHomography, HybridTcXg, IbvsPolar, IbvsSpherical, IbvsUvz,
+                  IbvsStereo, IbvsLines, IbvsMoments)
+
+SchemeConfig = typing.Union[SCHEME_CONFIGS]
