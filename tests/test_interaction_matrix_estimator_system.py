@@ -141,3 +141,31 @@ def test_estimator_mismatched_desired_sizes(s_star, Z_star):
     with pytest.raises(ValueError):
         InteractionMatrixEstimator(mode="current", desired_features=s_star,
                                    desired_depths=Z_star)
+
+
+@pytest.mark.parametrize("mode, feedthrough", [
+    ("current", True), ("mean", True), ("desired", False)])
+def test_estimator_feedthrough(mode, feedthrough):
+    # desired: L(s*, Z*) is a constant of the system, not a function of its inputs.
+    estimator = InteractionMatrixEstimator(
+        mode=mode, desired_features=S_STAR, desired_depths=Z_STAR)
+    for i in range(estimator.num_input_ports()):
+        for o in range(estimator.num_output_ports()):
+            assert estimator.HasDirectFeedthrough(i, o) == feedthrough
+
+
+def test_estimator_desired_mode_same_in_every_context():
+    estimator = InteractionMatrixEstimator(
+        mode="desired", desired_features=S_STAR, desired_depths=Z_STAR)
+    first = [eval_output(estimator, _estimator_context(estimator, S_CUR, Z_CUR), name).copy()
+             for name in ("interaction_matrix_pinv", "condition_number", "rank")]
+    other = _estimator_context(estimator, [np.nan] * 8, [-1.0] * 4)
+    for name, value in zip(("interaction_matrix_pinv", "condition_number", "rank"), first):
+        npt.assert_array_equal(eval_output(estimator, other, name), value)
+    npt.assert_array_equal(first[2], [6.0])
+
+
+def test_estimator_unknown_mode_names_the_argument():
+    with pytest.raises(ValueError, match=r"^mode: unknown 'median'"):
+        InteractionMatrixEstimator(
+            mode="median", desired_features=S_STAR, desired_depths=Z_STAR)

@@ -131,3 +131,65 @@ def test_features_from_pose_wraps_any_feature_function():
         FeaturesFromPose(feature_function=points, num_features=0)
     with pytest.raises(TypeError, match="callable"):
         FeaturesFromPose(feature_function=None, num_features=6)
+
+
+def test_pose_features_unknown_feature_names_the_argument():
+    with pytest.raises(ValueError, match=r"^feature: unknown 'ctc'"):
+        PoseFeatures(feature="ctc", X_CdO=X_CDO_CASES[0])
+
+
+@pytest.mark.parametrize("num_features", [0, -6, 6.0, True, "6"])
+def test_features_from_pose_num_features_must_be_a_positive_integer(num_features):
+    from drake_vs.features.pose import pose_feature
+    from drake_vs.systems import FeaturesFromPose
+
+    with pytest.raises(ValueError, match=r"^num_features: must be an integer"):
+        FeaturesFromPose(
+            feature_function=lambda X_CO: pose_feature("cto", X_CO, np.eye(4)),
+            num_features=num_features)
+
+
+def _vector_features(a, b):
+    from drake_vs.features.feature_set import FeatureSet
+
+    s = np.array([a[0] + b[0], a[1] - b[1]])
+    L = np.array([[1.0, 0.0, 0.0, 0.0, b[2], 0.0], [0.0, 2.0, 0.0, a[0], 0.0, 0.0]])
+    return FeatureSet(s=s, s_star=np.array([0.5, -0.5]), L=L)
+
+
+def test_features_from_vectors_ports_and_values():
+    from drake_vs.systems import FeaturesFromVectors
+
+    system = FeaturesFromVectors(input_sizes=[("a", 2), ("b", np.int64(3))],
+                                 feature_function=_vector_features, num_features=2)
+    assert [system.get_input_port(i).get_name()
+            for i in range(system.num_input_ports())] == ["a", "b"]
+    assert [system.get_input_port(i).size() for i in range(system.num_input_ports())] == [2, 3]
+    assert {system.get_output_port(i).get_name(): system.get_output_port(i).size()
+            for i in range(system.num_output_ports())} == {
+        "features": 2, "desired_features": 2, "interaction_matrix": 12,
+        "interaction_matrix_pinv": 12, "condition_number": 1}
+    context = system.CreateDefaultContext()
+    a, b = np.array([0.25, 0.5]), np.array([0.125, 0.75, 3.0])
+    system.GetInputPort("a").FixValue(context, a)
+    system.GetInputPort("b").FixValue(context, b)
+    f = _vector_features(a, b)
+    npt.assert_array_equal(eval_output(system, context, "features"), f.s)
+    npt.assert_array_equal(eval_output(system, context, "desired_features"), f.s_star)
+    npt.assert_array_equal(eval_output(system, context, "interaction_matrix"), f.L.ravel())
+    npt.assert_allclose(eval_output(system, context, "interaction_matrix_pinv").reshape(6, 2),
+                        np.linalg.pinv(f.L), rtol=1e-12, atol=1e-14)
+    sv = np.linalg.svd(f.L, compute_uv=False)
+    npt.assert_allclose(eval_output(system, context, "condition_number")[0], sv[0] / sv[-1],
+                        rtol=1e-12)
+
+
+@pytest.mark.parametrize("input_sizes, match", [
+    ([], "input_sizes"), ([("a", 0)], "input_sizes"), ([("a", 2.0)], "input_sizes"),
+    ([("a", 2), ("b", -1)], "input_sizes")])
+def test_features_from_vectors_input_sizes(input_sizes, match):
+    from drake_vs.systems import FeaturesFromVectors
+
+    with pytest.raises(ValueError, match=match):
+        FeaturesFromVectors(input_sizes=input_sizes, feature_function=_vector_features,
+                            num_features=2)

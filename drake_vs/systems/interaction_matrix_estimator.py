@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 
 from drake_vs.checks import check_choice
 from drake_vs.control.diagnostics import condition_number
@@ -12,29 +12,25 @@ from drake_vs.interaction.analytic import INTERACTION_MODES, PointInteractionEst
 from drake_vs.systems._ports import PackedLayout, export_split
 
 
-def _layout(k):
-    """The packed estimate of k features (the outputs, in packing order)."""
-    return PackedLayout([("interaction_matrix_pinv", 6 * k), ("condition_number", 1),
-                         ("rank", 1), ("interaction_matrix", 6 * k)])
-
-
 class _Estimate(LeafSystem):
-    """Computes the parts of _layout(k) packed; the Diagram names them."""
+    """Computes the parts of ``layout`` packed; the Diagram names them."""
 
-    def __init__(self, estimator, rcond):
+    def __init__(self, estimator, rcond, layout):
         super().__init__()
         self._estimator = estimator
         self._rcond = rcond
         k = estimator.num_features
         self._k = k
-        self._layout = _layout(k)
+        self._layout = layout
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._Z_port = self.DeclareVectorInputPort("depths", k // 2)
         if estimator.mode == "desired":  # L(s*, Z*) and all it gives, once.
-            L_desired = estimator.L_desired
+            packed = BasicVector(self._layout.size)
+            self._Write(packed, estimator.L_desired)
+            self._constant = packed.CopyToVector()
             self.DeclareVectorOutputPort(
                 "estimate", self._layout.size,
-                lambda context, output: self._Write(output, L_desired),
+                lambda context, output: output.SetFromVector(self._constant),
                 prerequisites_of_calc={self.nothing_ticket()})
         else:
             self.DeclareVectorOutputPort("estimate", self._layout.size, self._Calc)
@@ -91,9 +87,13 @@ class InteractionMatrixEstimator(Diagram):
         super().__init__()
         check_choice("mode", mode, INTERACTION_MODES)
         estimator = PointInteractionEstimator(mode, desired_features, desired_depths)
+        k = estimator.num_features
+        layout = PackedLayout([("interaction_matrix_pinv", 6 * k), ("condition_number", 1),
+                               ("rank", 1), ("interaction_matrix", 6 * k)])
         builder = DiagramBuilder()
-        estimate = builder.AddNamedSystem("estimate", _Estimate(estimator, float(rcond)))
+        estimate = builder.AddNamedSystem(
+            "estimate", _Estimate(estimator, float(rcond), layout))
         for name in ("features", "depths"):
             builder.ExportInput(estimate.GetInputPort(name), name)
-        export_split(builder, estimate.GetOutputPort("estimate"), estimate._layout)
+        export_split(builder, estimate.GetOutputPort("estimate"), layout)
         builder.BuildInto(self)

@@ -16,21 +16,14 @@ from drake_vs.systems._ports import (
 )
 
 
-def _layout(k):
-    """The packed values of k features (the outputs, in packing order)."""
-    return PackedLayout([("features", k), ("desired_features", k),
-                         ("interaction_matrix", 6 * k),
-                         ("interaction_matrix_pinv", 6 * k), ("condition_number", 1)])
-
-
 class _FeatureValues(LeafSystem):
-    """Computes the parts of _layout(k) packed from its inputs; the Diagrams below
+    """Computes the parts of ``layout`` packed from its inputs; the Diagrams below
     name them. ``inputs``: (name, size) pairs, size None for the abstract X_CO."""
 
-    def __init__(self, function, k, rcond, inputs):
+    def __init__(self, function, k, rcond, inputs, layout):
         super().__init__()
         self._function, self._k, self._rcond = function, k, rcond
-        self._layout = _layout(k)
+        self._layout = layout
         self._ports = []
         for name, size in inputs:
             if size is None:
@@ -57,12 +50,15 @@ def _build_features(diagram, function, num_features, rcond, inputs):
     if not callable(function):
         raise TypeError("feature_function must be callable and return a FeatureSet")
     k = check_integer("num_features", num_features, minimum=1)
+    layout = PackedLayout([("features", k), ("desired_features", k),
+                           ("interaction_matrix", 6 * k),
+                           ("interaction_matrix_pinv", 6 * k), ("condition_number", 1)])
     builder = DiagramBuilder()
     values = builder.AddNamedSystem(
-        "values", _FeatureValues(function, k, float(rcond), inputs))
+        "values", _FeatureValues(function, k, float(rcond), inputs, layout))
     for name, _ in inputs:
         builder.ExportInput(values.GetInputPort(name), name)
-    export_split(builder, values.GetOutputPort("values"), values._layout)
+    export_split(builder, values.GetOutputPort("values"), layout)
     builder.BuildInto(diagram)
 
 
