@@ -12,8 +12,8 @@ from drake_vs.checks import check_finite, check_integer, check_positive
 
 # Drake documents pixel (0, 0)'s centre at (u, v) = (0, 0), but RenderEngineVtk draws
 # pixel (i, j) where the model puts (i + 0.5, j + 0.5) (measured in
-# tests/test_rgbd_camera.py; Drake PR #10190 discusses the misalignment). Add this to
-# a rendered image's pixel indices before pixel_to_normalized.
+# tests/test_scene_rgbd_camera.py; Drake PR #10190 discusses the misalignment).
+# Add this to a rendered image's pixel indices before pixel_to_normalized.
 RENDERED_PIXEL_OFFSET = 0.5
 
 

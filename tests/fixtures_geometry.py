@@ -2,16 +2,16 @@
 feature tests, the ViSP tutorial's free-camera setting, and the two loops that move
 a free camera with drake_vs.spatial's exponential.
 
-Unlike reference_math, this builds inputs, not expected values: where the tests built
+Unlike fixtures_reference_math, this builds inputs, not expected values: where the tests built
 their poses or moved the camera with drake_vs.spatial (homogeneous,
-rotation_from_theta_u, se3_exp, inverse_pose: checked on their own in test_spatial),
+rotation_from_theta_u, se3_exp, inverse_pose: checked on their own in test_math_spatial),
 it still does, so every test sees the same numbers as before."""
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
-from reference_math import expm_taylor, pose_from_rpy, twist_matrix
+from fixtures_reference_math import expm_taylor, pose_from_rpy, twist_matrix
 
 # ------------------------------------------------------------ the feature tests
 
@@ -74,11 +74,11 @@ def fd_jacobian(f, X_CO, h=1e-6):
 
 # Shared by the tests of drake_vs.systems' systems (test_*_system.py): Drake-typed
 # poses, outputs evaluated by port name, and the body-twist exponential written out
-# with reference_math's Taylor series (not drake_vs.spatial's se3_exp).
+# with fixtures_reference_math's Taylor series (not drake_vs.spatial's se3_exp).
 
 
 def body_twist_exp(twist, dt):
-    """exp(dt · [twist]) as a 4×4, twist = (v, ω), by reference_math's series."""
+    """exp(dt · [twist]) as a 4×4, twist = (v, ω), by fixtures_reference_math's series."""
     return expm_taylor(twist_matrix(np.asarray(twist, float) * dt))
 
 

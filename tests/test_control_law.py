@@ -15,7 +15,7 @@ from drake_vs.control import (
     stability_margins,
 )
 from drake_vs.interaction.analytic import PointInteractionEstimator
-from reference_math import L_points
+from fixtures_reference_math import L_points
 
 
 def _rng(seed):

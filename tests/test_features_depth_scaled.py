@@ -14,7 +14,7 @@ from drake_vs.features.depth_scaled import (
 from drake_vs.features.points import project_points
 from drake_vs.spatial import inverse_pose, rotation_from_theta_u, se3_exp
 from fixtures_geometry import POSES, SQUARE, TWISTS
-from reference_math import moved, pose_from_rpy, twist_derivative
+from fixtures_reference_math import moved, pose_from_rpy, twist_derivative
 
 CAMERA = PinholeCamera(width=640, height=480, focal_x=800.0, focal_y=780.0,
                        center_x=320.0, center_y=240.0)
@@ -143,7 +143,7 @@ def test_pixel_coordinates_weight_the_law_and_can_stall():
     assert np.linalg.norm(_servo(starts, SQUARE).error, axis=-1).max() < 1e-8
 
 
-def test_bad_input():
+def test_diagram_free_camera_bad_input():
     with pytest.raises(ValueError, match="behind"):
         depth_scaled_pixel_points(pose_from_rpy([0, 0, 0], [0, 0, -1.0]), P_OP)
     lost = depth_scaled_pixel_points(

@@ -28,7 +28,7 @@ from drake_vs.interaction.analytic import (
     with_interaction_mode,
 )
 from fixtures_geometry import P_OP
-from reference_math import L_points, moved, pose_from_rpy
+from fixtures_reference_math import L_points, moved, pose_from_rpy
 
 TOL = 1e-12
 K_PIX = np.array([[800.0, 0.0, 320.0], [0.0, 780.0, 240.0], [0.0, 0.0, 1.0]])
@@ -243,7 +243,7 @@ def test_polygon_edge_with_no_image():
 
 
 def _polar_L_reference(s, Z):
-    """L of (ρ, θ) by the chain rule on reference_math's point rows (34.12):
+    """L of (ρ, θ) by the chain rule on fixtures_reference_math's point rows (34.12):
     L_ρ = (x L_x + y L_y)/ρ, L_θ = (x L_y − y L_x)/ρ²."""
     Lx = L_points(s, Z).reshape(-1, 2, 6)
     x, y = np.asarray(s)[0::2, None], np.asarray(s)[1::2, None]

@@ -17,7 +17,7 @@ from drake_vs.features.lines import (
 )
 from drake_vs.features.points import project_points
 from fixtures_geometry import POSES, TWISTS
-from reference_math import moved, pose_from_rpy, twist_derivative
+from fixtures_reference_math import moved, pose_from_rpy, twist_derivative
 
 # Lines in the object frame: point and direction. The edges of a box, roughly.
 P_OL = np.array([[0.0, -0.1, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.05],

@@ -12,7 +12,7 @@ from drake_vs.features.moments import (
 )
 from drake_vs.features.points import project_points
 from fixtures_geometry import POSES, SQUARE, TWISTS
-from reference_math import H, moved, pose_from_rpy
+from fixtures_reference_math import H, moved, pose_from_rpy
 
 # A planar, non-convex, anisotropic pentagon in the plane z = 0 of O.
 P_OV = np.array([[-0.12, -0.08, 0.0], [0.15, -0.05, 0.0], [0.1, 0.09, 0.0],

@@ -14,7 +14,7 @@ from drake_vs.features.polar import (
     wrap_angle,
 )
 from fixtures_geometry import P_OP, POSES
-from reference_math import moved, pose_from_rpy, twist_derivative
+from fixtures_reference_math import moved, pose_from_rpy, twist_derivative
 
 
 def _gamma(X_CO):
@@ -115,7 +115,7 @@ def test_batched_features_match_single():
         npt.assert_allclose(fs.error[i], one.error, atol=1e-15)
 
 
-def test_bad_input():
+def test_diagram_free_camera_bad_input():
     with pytest.raises(ValueError, match="2N"):
         cartesian_to_polar(np.zeros(3))
     with pytest.raises(ValueError, match="Z"):

@@ -17,7 +17,7 @@ from drake_vs.features.spherical import (
     unified_lift,
 )
 from fixtures_geometry import P_OP, POSES, TWISTS
-from reference_math import moved, pose_from_rpy, twist_derivative
+from fixtures_reference_math import moved, pose_from_rpy, twist_derivative
 
 # Wide-angle points: one ends up behind the image plane (Z < 0), yet a mirror sees it.
 P_WIDE = np.array([[1.0, 0.2, -0.1], [-0.8, 0.9, 0.3], [0.1, -0.2, 1.0],

@@ -13,7 +13,7 @@ from drake_vs.features.stereo import (
 )
 from drake_vs.spatial import inverse_pose
 from fixtures_geometry import P_OP, POSES, TWISTS
-from reference_math import pose_from_rpy, twist_derivative
+from fixtures_reference_math import pose_from_rpy, twist_derivative
 
 # Right camera 12 cm to the right, verged 8° towards the left one, slightly tilted.
 X_LR = pose_from_rpy([0.02, -0.14, 0.03], [0.12, 0.005, 0.01])

@@ -14,7 +14,7 @@ Asking ė = −λe gives v_xy = −L_xy⁺ [λ e + L_z v_z], and v_z is chosen f
   ω_z = λ_ωz (α* − α): that sign holds for α measured the other way round
   (atan2(−Δy, Δx), counter-clockwise on a y-down screen); with α as defined
   here and the chapter's L_x it would drive α away (checked by finite
-  differences in tests/test_partitioned.py).
+  differences in tests/test_control_partitioned.py).
 * σ = √(area of the polygon of the points), the chapter's "σ² the area": for a
   fronto-parallel target σ ∝ 1/Z, d(ln σ)/dt = v_z/Z, and
       v_z = λ_vz ln(σ*/σ)

@@ -20,7 +20,7 @@ Conventions are those of ``drake_vs.features.pose``: θu is that of ᶜ*R_c, the
 current camera's rotation in the desired frame, and its error is the feature
 itself; L_θu carries the +θ/2 [u]× sign that finite differences give (see
 ``drake_vs.spatial.theta_u_interaction_matrix``). The L rows here were checked
-against finite differences of the features (tests/test_hybrid_features.py); the
+against finite differences of the features (tests/test_features_hybrid.py); the
 chapter's printed L_v and L_ω agree with them.
 
 The ``*_from_measurements`` variants take what a homography decomposition

@@ -14,7 +14,7 @@ from drake_vs.diagrams.free_camera import load_scenario, simulate
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u
 from fixtures_geometry import GAIN, SQUARE
 from fixtures_paths import DIAGRAMS, REPO
-from reference_math import L_points
+from fixtures_reference_math import L_points
 
 TWIST = ["vx", "vy", "vz", "wx", "wy", "wz"]
 POSE = ["X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]

@@ -25,7 +25,7 @@ from drake_vs.control.joint_space import (
 )
 from drake_vs.features.points import point_interaction_matrix
 from drake_vs.spatial import twist_transform
-from reference_math import expm_taylor, twist_matrix
+from fixtures_reference_math import expm_taylor, twist_matrix
 
 # ------------------------------------------------------------------ a numpy arm
 

@@ -13,7 +13,7 @@ import pytest
 
 from drake_vs.systems import InteractionMatrixEstimator
 from fixtures_geometry import eval_output
-from reference_math import L_points
+from fixtures_reference_math import L_points
 
 
 S_STAR = np.array([-0.13, -0.13, 0.13, -0.13, 0.13, 0.13, -0.13, 0.13])

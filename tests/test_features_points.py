@@ -7,7 +7,7 @@ from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.spatial import inverse_pose, se3_exp
 from fixtures_geometry import P_OP
 from fixtures_geometry import POSES as FEATURE_POSES
-from reference_math import pose_from_rpy
+from fixtures_reference_math import pose_from_rpy
 
 # The feature tests' poses, and one facing the target square on.
 POSES = [

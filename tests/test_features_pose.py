@@ -14,7 +14,7 @@ from drake_vs.features.pose import (
     pose_feature_cto,
 )
 from fixtures_geometry import fd_jacobian
-from reference_math import theta_u
+from fixtures_reference_math import theta_u
 
 
 def _pose_from_theta_u(tu, p):
@@ -56,7 +56,7 @@ def test_translation_rows_finite_differences(feature, desired):
 @pytest.mark.parametrize("desired", range(len(X_CDO_LIST)))
 def test_rotation_rows_finite_differences(feature, desired):
     # The θu rows need I + θ/2 [u]× + … for θu of ᶜ*R_c (the sign printed in
-    # 34.21 fails here); see test_spatial.py::test_theta_u_interaction_matrix_*.
+    # 34.21 fails here); see test_math_spatial.py::test_theta_u_interaction_matrix_*.
     J, L = _fd_and_L(feature, desired)
     npt.assert_allclose(J[3:], L[3:], atol=1e-6)
 

@@ -21,7 +21,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Integrator
 
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
-from reference_math import expm_taylor, twist_matrix
+from fixtures_reference_math import expm_taylor, twist_matrix
 
 X_EC = RigidTransform(RollPitchYaw(0.3, -0.5, 1.1), [0.04, -0.02, 0.09])
 

@@ -17,7 +17,7 @@ from pydrake.systems.framework import PortDataType
 
 from drake_vs.systems import PoseFeatures
 from fixtures_geometry import body_twist_exp, eval_output, rigid_transform
-from reference_math import theta_u
+from fixtures_reference_math import theta_u
 
 
 X_CO_CASES = [

@@ -21,7 +21,7 @@ from drake_vs.spatial import (
     twist_from_spatial_velocity,
     twist_transform,
 )
-from reference_math import expm_taylor, twist_matrix
+from fixtures_reference_math import expm_taylor, twist_matrix
 
 AXES = [
     np.array([1.0, 0.0, 0.0]),

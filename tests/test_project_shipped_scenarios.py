@@ -12,8 +12,8 @@ from drake_vs.loops import scheme_configs as sc
 from fixtures_paths import DIAGRAMS
 
 SHIPPED = sorted(p.name for p in DIAGRAMS.glob("*.yaml"))
-# test_free_camera_schemes runs every free_camera_*.yaml through the CLI (a glob).
-RUN_BY_GLOB = {"free_camera_": "test_free_camera_schemes.py"}
+# test_diagram_free_camera_schemes runs every free_camera_*.yaml through the CLI (a glob).
+RUN_BY_GLOB = {"free_camera_": "test_diagram_free_camera_schemes.py"}
 
 
 def _module(name):
