@@ -281,6 +281,32 @@ def test_direct_mode():
                          mode="sideways")
 
 
+def test_set_gain_in_a_larger_diagram():
+    """set_gain takes the mapper's own context, here a subcontext of the root."""
+    plant, arm, camera, _ = _six_dof()
+    k = 8
+    rng = np.random.default_rng(10)
+    L = rng.standard_normal((k, 6))
+    builder = DiagramBuilder()
+    mapper = builder.AddSystem(JointSpaceMapper(
+        plant=plant, camera_frame=camera, model_instance=arm, mode="direct",
+        num_features=k, gain=0.8))
+    for name, value in (("position", Q6), ("error", rng.standard_normal(k)),
+                        ("interaction_matrix", L.ravel())):
+        source = builder.AddSystem(ConstantVectorSource(value))
+        builder.Connect(source.get_output_port(), mapper.GetInputPort(name))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    mapper_context = mapper.GetMyMutableContextFromRoot(context)
+    qdot = mapper.GetOutputPort("velocity_command").Eval(mapper_context).copy()
+    mapper.set_gain(mapper_context, 2.4)
+    npt.assert_allclose(mapper.GetOutputPort("velocity_command").Eval(mapper_context),
+                        3 * qdot, rtol=1e-12, atol=1e-15)
+    twist_mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm)
+    with pytest.raises(RuntimeError, match="mode='direct'"):
+        twist_mapper.set_gain(twist_mapper.CreateDefaultContext(), 1.0)
+
+
 @pytest.mark.parametrize("kwargs, word", [
     (dict(damping=-0.1), "damping"), (dict(damping=np.nan), "damping"),
     (dict(singular_threshold=np.inf), "singular_threshold"),

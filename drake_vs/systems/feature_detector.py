@@ -1,31 +1,80 @@
 """Coloured-disk feature detector: RGB(-D) images → image-point features (layer 3)."""
 
-import dataclasses
-
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
 
 from drake_vs.camera_model import RENDERED_PIXEL_OFFSET, PinholeCamera
 from drake_vs.checks import check_positive
+from drake_vs.systems._ports import PackedLayout, export_split
 from drake_vs.vision import disks as _disks
 from drake_vs.vision.disks import DEFAULT_COLORS, DiskColor
 
 
-@dataclasses.dataclass(frozen=True)
-class _Detection:
-    """What one image gives, shared by every output (all arrays finite)."""
+class _Detection(LeafSystem):
+    """Detects the disks in one image and computes the parts of ``layout`` packed
+    (all finite); FeatureDetector names them."""
 
-    features: np.ndarray     # (2N,) normalised; 0 where not found
-    pixels: np.ndarray       # (2N,) pixels; 0 where not found
-    visibility: np.ndarray   # (N,) 1/0
-    depths: np.ndarray       # (N,) metres; 0 where not valid
-    depth_valid: np.ndarray  # (N,) 1/0
-    status: np.ndarray       # (1,) 0 = all found, 1 = some feature lost
+    def __init__(self, camera, colors, min_area_px, max_aspect, depth_radius_px,
+                 pixel_offset, layout):
+        super().__init__()
+        self._camera = camera
+        self._colors = colors
+        self._min_area_px = min_area_px
+        self._max_aspect = max_aspect
+        self._depth_radius_px = depth_radius_px
+        self._pixel_offset = pixel_offset
+        self._layout = layout
+        self._color_port = self.DeclareAbstractInputPort(
+            "color_image", AbstractValue.Make(ImageRgba8U()))
+        self._depth_port = self.DeclareAbstractInputPort(
+            "depth_image_32f", AbstractValue.Make(ImageDepth32F()))
+        self.DeclareVectorOutputPort(
+            "detection", layout.size, self._Calc,
+            prerequisites_of_calc={self._color_port.ticket(), self._depth_port.ticket()})
+
+    def _Calc(self, context, output):
+        image = self._color_port.Eval(context)
+        cam = self._camera
+        if (image.width(), image.height()) != (cam.width, cam.height):
+            raise ValueError(
+                f"FeatureDetector: color_image is {image.width()}×{image.height()}, "
+                f"the camera model {cam.width}×{cam.height}")
+        # Looked up at call time (module attribute) so tests can count calls.
+        det = _disks.detect_disks(image.data, self._colors,
+                                  min_area_px=self._min_area_px,
+                                  max_aspect=self._max_aspect)
+        found = det.found
+        n = len(self._colors)
+        uv = det.uv + self._pixel_offset
+        pixels = np.where(found[:, None], uv, 0.0)
+        features = np.where(found[:, None], cam.pixel_to_normalized(uv), 0.0)
+        depths = np.zeros(n)
+        depth_valid = np.zeros(n)
+        if self._depth_port.HasValue(context):
+            depth = self._depth_port.Eval(context)
+            if (depth.width(), depth.height()) != (cam.width, cam.height):
+                raise ValueError(
+                    f"FeatureDetector: depth_image_32f is {depth.width()}×"
+                    f"{depth.height()}, the camera model {cam.width}×{cam.height}")
+            data = depth.data
+            for i in np.flatnonzero(found):
+                z, ok = _disks.depth_at(data, det.uv[i], self._depth_radius_px)
+                if ok:
+                    depths[i], depth_valid[i] = z, 1.0
+        self._layout.write(
+            output,
+            features=np.nan_to_num(features.reshape(-1), nan=0.0, posinf=0.0,
+                                   neginf=0.0),
+            pixels=np.nan_to_num(pixels.reshape(-1), nan=0.0, posinf=0.0, neginf=0.0),
+            visibility=found.astype(float),
+            depths=depths,
+            depth_valid=depth_valid,
+            status=(0.0 if det.all_found else 1.0,))
 
 
-class FeatureDetector(LeafSystem):
+class FeatureDetector(Diagram):
     """Detects the target's coloured disks and outputs them as point features.
 
     .. pydrake_system::
@@ -58,8 +107,8 @@ class FeatureDetector(LeafSystem):
     (perspective bias, see ``drake_vs.vision.disks``); it is a fraction of a
     pixel for small disks.
 
-    One detection per context is shared by all outputs through a cache entry
-    that depends on the two image inputs only.
+    One detection per context gives all outputs at once (packed in one vector and
+    split); it depends on the two image inputs only.
 
     Args:
         camera: the intrinsics that map pixels to normalised coordinates; the
@@ -87,31 +136,23 @@ class FeatureDetector(LeafSystem):
         if not colors or not all(isinstance(c, DiskColor) for c in colors):
             raise ValueError("FeatureDetector colors must be a non-empty sequence "
                              "of DiskColor")
-        self._min_area_px = check_positive("FeatureDetector min_area_px", min_area_px)
-        self._max_aspect = check_positive("FeatureDetector max_aspect", max_aspect)
-        self._depth_radius_px = check_positive("FeatureDetector depth_radius_px",
-                                               depth_radius_px)
+        min_area_px = check_positive("FeatureDetector min_area_px", min_area_px)
+        max_aspect = check_positive("FeatureDetector max_aspect", max_aspect)
+        depth_radius_px = check_positive("FeatureDetector depth_radius_px",
+                                         depth_radius_px)
         self._camera = camera
         self._colors = colors
-        self._pixel_offset = float(pixel_offset)
         self.num_points = n = len(colors)
-
-        self._color_port = self.DeclareAbstractInputPort(
-            "color_image", AbstractValue.Make(ImageRgba8U()))
-        self._depth_port = self.DeclareAbstractInputPort(
-            "depth_image_32f", AbstractValue.Make(ImageDepth32F()))
-        self._detection = self.DeclareCacheEntry(
-            description="disk detection",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(()), calc=self._CalcDetection),
-            prerequisites_of_calc={self._color_port.ticket(),
-                                   self._depth_port.ticket()})
-        for name, size in (("features", 2 * n), ("pixels", 2 * n),
-                           ("visibility", n), ("depths", n), ("depth_valid", n),
-                           ("status", 1)):
-            self.DeclareVectorOutputPort(
-                name, size, self._MakeOutputCalc(name),
-                prerequisites_of_calc={self._detection.ticket()})
+        layout = PackedLayout([("features", 2 * n), ("pixels", 2 * n), ("visibility", n),
+                               ("depths", n), ("depth_valid", n), ("status", 1)])
+        builder = DiagramBuilder()
+        detection = builder.AddNamedSystem("detection", _Detection(
+            camera, colors, min_area_px, max_aspect, depth_radius_px,
+            float(pixel_offset), layout))
+        for name in ("color_image", "depth_image_32f"):
+            builder.ExportInput(detection.GetInputPort(name), name)
+        export_split(builder, detection.GetOutputPort("detection"), layout)
+        builder.BuildInto(self)
 
     @property
     def colors(self):
@@ -156,48 +197,3 @@ class FeatureDetector(LeafSystem):
         builder.Connect(sensor.GetOutputPort("depth_image_32f"),
                         detector.GetInputPort("depth_image_32f"))
         return detector
-
-    def _MakeOutputCalc(self, field):
-        def calc(context, output):
-            output.SetFromVector(getattr(self._detection.Eval(context), field))
-        return calc
-
-    def _CalcDetection(self, context, value):
-        image = self._color_port.Eval(context)
-        cam = self._camera
-        if (image.width(), image.height()) != (cam.width, cam.height):
-            raise ValueError(
-                f"FeatureDetector: color_image is {image.width()}×{image.height()}, "
-                f"the camera model {cam.width}×{cam.height}")
-        # Looked up at call time (module attribute) so tests can count calls.
-        det = _disks.detect_disks(image.data, self._colors,
-                                  min_area_px=self._min_area_px,
-                                  max_aspect=self._max_aspect)
-        found = det.found
-        n = self.num_points
-        uv = det.uv + self._pixel_offset
-        pixels = np.where(found[:, None], uv, 0.0)
-        features = np.where(found[:, None], cam.pixel_to_normalized(uv), 0.0)
-        depths = np.zeros(n)
-        depth_valid = np.zeros(n)
-        if self._depth_port.HasValue(context):
-            depth = self._depth_port.Eval(context)
-            if (depth.width(), depth.height()) != (cam.width, cam.height):
-                raise ValueError(
-                    f"FeatureDetector: depth_image_32f is {depth.width()}×"
-                    f"{depth.height()}, the camera model {cam.width}×{cam.height}")
-            data = depth.data
-            for i in np.flatnonzero(found):
-                z, ok = _disks.depth_at(data, det.uv[i], self._depth_radius_px)
-                if ok:
-                    depths[i], depth_valid[i] = z, 1.0
-        value.set_value(_Detection(
-            features=np.nan_to_num(features.reshape(-1), nan=0.0, posinf=0.0,
-                                   neginf=0.0),
-            pixels=np.nan_to_num(pixels.reshape(-1), nan=0.0, posinf=0.0,
-                                 neginf=0.0),
-            visibility=found.astype(float),
-            depths=depths,
-            depth_valid=depth_valid,
-            status=np.array([0.0 if det.all_found else 1.0]),
-        ))

@@ -6,22 +6,22 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
 from drake_vs.checks import check_shape
 from drake_vs.features.points import project_points
-from drake_vs.systems._ports import export_split, rigid_transform_value
+from drake_vs.systems._ports import PackedLayout, export_split, rigid_transform_value
 
 
 class _Projection(LeafSystem):
     """The projection itself; PointProjector names its packed output's parts."""
 
-    def __init__(self, p_OP, X_WO, camera):
+    def __init__(self, p_OP, X_WO, camera, layout):
         super().__init__()
         self._p_OP = p_OP
         self._X_WO_default = X_WO
         self._camera = camera
-        n = p_OP.shape[0]
+        self._layout = layout
         self._X_WC_port = self.DeclareAbstractInputPort("X_WC", rigid_transform_value())
         self._X_WO_port = self.DeclareAbstractInputPort("X_WO", rigid_transform_value())
         self.DeclareVectorOutputPort(
-            "measurement", 4 * n, self._CalcMeasurement,
+            "measurement", layout.size, self._CalcMeasurement,
             prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareAbstractOutputPort(
             "X_CO", rigid_transform_value,
@@ -38,11 +38,7 @@ class _Projection(LeafSystem):
         visible = Z > 0.0
         if self._camera is not None:
             visible &= self._camera.contains_normalized(s.reshape(-1, 2))
-        n = self._p_OP.shape[0]
-        packed = output.get_mutable_value()
-        packed[:2 * n] = s
-        packed[2 * n:3 * n] = Z
-        packed[3 * n:] = visible
+        self._layout.write(output, features=s, depths=Z, visibility=visible)
 
 
 class PointProjector(Diagram):
@@ -80,12 +76,13 @@ class PointProjector(Diagram):
         if p_OP.shape[0] < 1:
             raise ValueError("PointProjector p_OP: needs at least one point")
         self.num_points = p_OP.shape[0]
+        n = self.num_points
+        layout = PackedLayout([("features", 2 * n), ("depths", n), ("visibility", n)])
         builder = DiagramBuilder()
-        projection = builder.AddNamedSystem("projection", _Projection(p_OP, X_WO, camera))
+        projection = builder.AddNamedSystem(
+            "projection", _Projection(p_OP, X_WO, camera, layout))
         for name in ("X_WC", "X_WO"):
             builder.ExportInput(projection.GetInputPort(name), name)
-        n = self.num_points
-        export_split(builder, projection.GetOutputPort("measurement"),
-                     [("features", 2 * n), ("depths", n), ("visibility", n)])
+        export_split(builder, projection.GetOutputPort("measurement"), layout)
         builder.ExportOutput(projection.GetOutputPort("X_CO"), "X_CO")
         builder.BuildInto(self)
