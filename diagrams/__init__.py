@@ -1,5 +1,8 @@
-"""Complete closed loops (layer 5), one module a scenario, and the registry the
-command line dispatches on (the ``diagram:`` field of a scenario YAML)."""
+"""Complete closed loops (layer 5), one module a diagram (each wires a sensor, a
+scheme and a robot of ``drake_vs.loops``), and the registry the command line
+dispatches on (the ``diagram:`` field of a scenario YAML)."""
+
+__all__ = ["DIAGRAMS"]
 
 DIAGRAMS = {
     "free_camera": "drake_vs.diagrams.free_camera",

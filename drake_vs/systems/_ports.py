@@ -27,12 +27,12 @@ class PackedLayout:
 
     def __init__(self, named_sizes):
         self.named_sizes = tuple((str(name), int(size)) for name, size in named_sizes)
-        self._slices = []
+        self._slices = []  # (name, slice, size): built once, used by every write.
         start = 0
         for name, size in self.named_sizes:
             if size < 1:
                 raise ValueError(f"PackedLayout: part {name!r} has size {size}")
-            self._slices.append((name, start, start + size))
+            self._slices.append((name, slice(start, start + size), size))
             start += size
         if len({name for name, _ in self.named_sizes}) != len(self._slices):
             raise ValueError(f"PackedLayout: repeated part names in {self.named_sizes}")
@@ -45,12 +45,12 @@ class PackedLayout:
             raise ValueError(f"PackedLayout.write: parts {sorted(parts)}, expected "
                              f"{[name for name, _ in self.named_sizes]}")
         packed = output.get_mutable_value()
-        for name, start, stop in self._slices:
+        for name, part, size in self._slices:
             value = parts[name]
-            if len(value) != stop - start:
+            if len(value) != size:
                 raise ValueError(f"PackedLayout.write: part {name!r} has {len(value)} "
-                                 f"entries, expected {stop - start}")
-            packed[start:stop] = value
+                                 f"entries, expected {size}")
+            packed[part] = value
 
 
 def export_split(builder, port, layout):

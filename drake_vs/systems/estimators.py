@@ -4,7 +4,7 @@ and a controller: the target pose by PnP, the partial pose by a homography."""
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
 
 from drake_vs.estimation import (
     EstimationStatus,
@@ -13,7 +13,7 @@ from drake_vs.estimation import (
     estimate_pose_pnp,
 )
 from drake_vs.checks import check_shape
-from drake_vs.systems._ports import rigid_transform_value
+from drake_vs.systems._ports import PackedLayout, export_split, rigid_transform_value
 
 
 def check_point_array(name, values, dim):
@@ -24,44 +24,134 @@ def check_point_array(name, values, dim):
     return values
 
 
-class ImagePointEstimator(LeafSystem):
-    """features (+ visibility) → one estimate per context, in a cache entry."""
+class ImagePointEstimate(LeafSystem):
+    """features (+ extra inputs) (+ visibility) → one estimate per context, its
+    vector parts packed in the ``estimate`` output; an ImagePointEstimator names them.
 
-    def __init__(self, num_points, extra_inputs=()):
+    A subclass gives ``_Estimate(s, context)`` (a layer-2 result with a status) and
+    ``_Parts(result, status)`` ({name: values} of ``parts``; ``result`` is None when
+    a point is not visible); ``status`` and ``valid`` are packed last. With
+    ``shared=True`` the estimate is kept in a cache entry (``EvalEstimate``), for
+    an abstract output that reads it too.
+
+    Args:
+        num_points: n.
+        parts: [(name, size), ...] of the vector outputs before status and valid.
+        extra_inputs: [(name, size), ...] of vector inputs between ``features``
+            and ``visibility``.
+        shared: whether to keep the estimate in a cache entry.
+    """
+
+    def __init__(self, num_points, parts, extra_inputs=(), shared=False):
         super().__init__()
         self._n = num_points
+        self.layout = PackedLayout([*parts, ("status", 1), ("valid", 1)])
         self._s_port = self.DeclareVectorInputPort("features", 2 * num_points)
         self._extra_ports = {name: self.DeclareVectorInputPort(name, size)
                              for name, size in extra_inputs}
         self._visibility_port = self.DeclareVectorInputPort("visibility", num_points)
-        self._estimate = self.DeclareCacheEntry(
-            description="estimate",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(()), calc=self._CalcCache),
-            prerequisites_of_calc={port.ticket() for port in (
-                self._s_port, self._visibility_port, *self._extra_ports.values())})
+        if shared:
+            cache = self.DeclareCacheEntry(
+                description="estimate",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make(()),
+                    calc=lambda context, value: value.set_value(
+                        self._CalcEstimate(context))),
+                prerequisites_of_calc={self.all_input_ports_ticket()})
+            self.EvalEstimate = cache.Eval
+            self.estimate_ticket = cache.ticket()
+        else:
+            self.EvalEstimate = self._CalcEstimate
+            self.estimate_ticket = self.all_input_ports_ticket()
+        self.DeclareVectorOutputPort("estimate", self.layout.size, self._CalcPacked,
+                                     prerequisites_of_calc={self.estimate_ticket})
 
-    def _CalcCache(self, context, value):
+    def _CalcEstimate(self, context):
+        """(result, status); (None, TOO_FEW_POINTS) when a point is not visible."""
         s = self._s_port.Eval(context).reshape(self._n, 2)
         if (self._visibility_port.HasValue(context)
                 and not np.min(self._visibility_port.Eval(context)) >= 0.5):
-            value.set_value((None, EstimationStatus.TOO_FEW_POINTS))
-            return
+            return None, EstimationStatus.TOO_FEW_POINTS
         result = self._Estimate(s, context)
-        value.set_value((result, result.status))
+        return result, result.status
 
-    def _DeclareStatusPorts(self):
-        self.DeclareVectorOutputPort("status", 1, self._CalcStatus,
-                                     prerequisites_of_calc={self._estimate.ticket()})
-        self.DeclareVectorOutputPort("valid", 1, self._CalcValid,
-                                     prerequisites_of_calc={self._estimate.ticket()})
+    def _CalcPacked(self, context, output):
+        result, status = self.EvalEstimate(context)
+        self.layout.write(output, **self._Parts(result, status),
+                          status=(float(status),),
+                          valid=(1.0 if status == EstimationStatus.OK else 0.0,))
 
-    def _CalcStatus(self, context, output):
-        output.SetAtIndex(0, float(self._estimate.Eval(context)[1]))
 
-    def _CalcValid(self, context, output):
-        ok = self._estimate.Eval(context)[1] == EstimationStatus.OK
-        output.SetAtIndex(0, 1.0 if ok else 0.0)
+class ImagePointEstimator(Diagram):
+    """An ImagePointEstimate's inputs exported, then the outputs named in
+    ``abstract_outputs`` (exported as they are), then its packed parts (split)."""
+
+    def __init__(self, estimate, abstract_outputs=()):
+        super().__init__()
+        builder = DiagramBuilder()
+        estimate = builder.AddNamedSystem("estimate", estimate)
+        for i in range(estimate.num_input_ports()):
+            port = estimate.get_input_port(i)
+            builder.ExportInput(port, port.get_name())
+        for name in abstract_outputs:
+            builder.ExportOutput(estimate.GetOutputPort(name), name)
+        export_split(builder, estimate.GetOutputPort("estimate"), estimate.layout)
+        builder.BuildInto(self)
+
+
+class _Pose(ImagePointEstimate):
+    """PnP; X_CO and the packed parts read one cached estimate."""
+
+    def __init__(self, p_OP, method):
+        super().__init__(len(p_OP), [("reprojection_rms", 1)], shared=True)
+        self._p_OP, self._method = p_OP, method
+        self.DeclareAbstractOutputPort(
+            "X_CO", rigid_transform_value, self._CalcPose,
+            prerequisites_of_calc={self.estimate_ticket})
+
+    def _Estimate(self, s, context):
+        return estimate_pose_pnp(self._p_OP, s, method=self._method)
+
+    def _CalcPose(self, context, output):
+        result, status = self.EvalEstimate(context)
+        output.set_value(RigidTransform(result.X_CO) if status == EstimationStatus.OK
+                         else RigidTransform())
+
+    def _Parts(self, result, status):
+        return {"reprojection_rms": (result.rms if status == EstimationStatus.OK
+                                     else 0.0,)}
+
+
+_HOMOGRAPHY_PARTS = (("theta_u", 3, "theta_u"),
+                     ("translation_over_d", 3, "p_CdC_over_d"),
+                     ("normal", 3, "n_star"),
+                     ("depth_ratio", 1, "rho_Z_reference"),
+                     ("reference_point", 2, "s_reference"))
+
+
+class _Homography(ImagePointEstimate):
+    """The homography's fit and decomposition, its parts packed."""
+
+    def __init__(self, s_star, hint, reference):
+        super().__init__(len(s_star), [(name, size) for name, size, _ in _HOMOGRAPHY_PARTS])
+        self._s_star, self._hint, self._reference = s_star, hint, reference
+        self._defaults = {"theta_u": np.zeros(3), "translation_over_d": np.zeros(3),
+                          "normal": hint, "depth_ratio": np.ones(1),
+                          "reference_point": reference}
+
+    def _Estimate(self, s, context):
+        fit = estimate_homography(s, self._s_star)
+        if fit.status != EstimationStatus.OK:
+            return decompose_homography(np.eye(3))._replace(status=fit.status)
+        return decompose_homography(fit.H, n_star_hint=self._hint, s=s,
+                                    s_star=self._s_star,
+                                    reference_s_star=self._reference)
+
+    def _Parts(self, result, status):
+        if status != EstimationStatus.OK:
+            return self._defaults
+        return {name: np.atleast_1d(np.asarray(getattr(result, field), dtype=float))
+                for name, _, field in _HOMOGRAPHY_PARTS}
 
 
 class PoseEstimator(ImagePointEstimator):
@@ -93,27 +183,8 @@ class PoseEstimator(ImagePointEstimator):
 
     def __init__(self, *, p_OP, method="auto"):
         p_OP = check_point_array("p_OP", p_OP, 3)
-        super().__init__(len(p_OP))
-        self._p_OP, self._method = p_OP, method
         estimate_pose_pnp(p_OP, np.zeros((len(p_OP), 2)), method=method)  # Checks.
-        self.DeclareAbstractOutputPort(
-            "X_CO", rigid_transform_value, self._CalcPose,
-            prerequisites_of_calc={self._estimate.ticket()})
-        self.DeclareVectorOutputPort("reprojection_rms", 1, self._CalcRms,
-                                     prerequisites_of_calc={self._estimate.ticket()})
-        self._DeclareStatusPorts()
-
-    def _Estimate(self, s, context):
-        return estimate_pose_pnp(self._p_OP, s, method=self._method)
-
-    def _CalcPose(self, context, output):
-        result, status = self._estimate.Eval(context)
-        output.set_value(RigidTransform(result.X_CO) if status == EstimationStatus.OK
-                         else RigidTransform())
-
-    def _CalcRms(self, context, output):
-        result, status = self._estimate.Eval(context)
-        output.SetAtIndex(0, result.rms if status == EstimationStatus.OK else 0.0)
+        super().__init__(_Pose(p_OP, method), abstract_outputs=["X_CO"])
 
 
 class HomographyEstimator(ImagePointEstimator):
@@ -155,37 +226,7 @@ class HomographyEstimator(ImagePointEstimator):
                  reference_s_star=None):
         s_star = check_point_array("desired_features",
                          np.asarray(desired_features, dtype=float).reshape(-1, 2), 2)
-        super().__init__(len(s_star))
-        self._s_star = s_star
-        self._hint = np.asarray(n_star_hint, dtype=float).reshape(3)
-        self._reference = (s_star.mean(axis=0) if reference_s_star is None
-                           else np.asarray(reference_s_star, dtype=float).reshape(2))
-        for name, size, field in (("theta_u", 3, "theta_u"),
-                                  ("translation_over_d", 3, "p_CdC_over_d"),
-                                  ("normal", 3, "n_star"),
-                                  ("depth_ratio", 1, "rho_Z_reference"),
-                                  ("reference_point", 2, "s_reference")):
-            self.DeclareVectorOutputPort(
-                name, size, self._MakeCalc(field),
-                prerequisites_of_calc={self._estimate.ticket()})
-        self._DeclareStatusPorts()
-
-    def _Estimate(self, s, context):
-        fit = estimate_homography(s, self._s_star)
-        if fit.status != EstimationStatus.OK:
-            return decompose_homography(np.eye(3))._replace(status=fit.status)
-        return decompose_homography(fit.H, n_star_hint=self._hint, s=s,
-                                    s_star=self._s_star,
-                                    reference_s_star=self._reference)
-
-    def _MakeCalc(self, field):
-        defaults = {"theta_u": np.zeros(3), "p_CdC_over_d": np.zeros(3),
-                    "n_star": self._hint, "rho_Z_reference": 1.0,
-                    "s_reference": self._reference}
-
-        def calc(context, output):
-            result, status = self._estimate.Eval(context)
-            value = (getattr(result, field) if status == EstimationStatus.OK
-                     else defaults[field])
-            output.SetFromVector(np.atleast_1d(np.asarray(value, dtype=float)))
-        return calc
+        hint = np.asarray(n_star_hint, dtype=float).reshape(3)
+        reference = (s_star.mean(axis=0) if reference_s_star is None
+                     else np.asarray(reference_s_star, dtype=float).reshape(2))
+        super().__init__(_Homography(s_star, hint, reference))

@@ -5,7 +5,55 @@ import numpy as np
 
 from drake_vs.estimation import estimate_essential, triangulate_stereo
 from drake_vs.spatial import theta_u_from_rotation
-from drake_vs.systems.estimators import ImagePointEstimator, check_point_array
+from drake_vs.systems.estimators import (
+    ImagePointEstimate,
+    ImagePointEstimator,
+    check_point_array,
+)
+
+
+class _Essential(ImagePointEstimate):
+    """The essential matrix's estimate, its parts packed (finite)."""
+
+    def __init__(self, s_star, min_parallax):
+        super().__init__(len(s_star), [("theta_u", 3), ("translation_direction", 3),
+                                       ("parallax", 1)])
+        self._s_star, self._min_parallax = s_star, min_parallax
+
+    def _Estimate(self, s, context):
+        return estimate_essential(s, self._s_star, min_parallax=self._min_parallax)
+
+    def _Parts(self, result, status):
+        if result is None:
+            return {"theta_u": np.zeros(3), "translation_direction": np.zeros(3),
+                    "parallax": np.zeros(1)}
+        values = {"theta_u": theta_u_from_rotation(result.R_CdC),
+                  "translation_direction": result.p_CdC_direction,
+                  "parallax": np.atleast_1d(result.parallax)}
+        return {name: np.nan_to_num(np.asarray(value, dtype=float))
+                for name, value in values.items()}
+
+
+class _StereoDepth(ImagePointEstimate):
+    """Triangulation, its parts packed (finite)."""
+
+    def __init__(self, X_LR, n):
+        super().__init__(n, [("points", 3 * n), ("depths", n), ("right_depths", n)],
+                         extra_inputs=[("right_features", 2 * n)])
+        self._X_LR = X_LR
+
+    def _Estimate(self, s, context):
+        s_right = self._extra_ports["right_features"].Eval(context).reshape(self._n, 2)
+        return triangulate_stereo(s, s_right, self._X_LR)
+
+    def _Parts(self, result, status):
+        n = self._n
+        if result is None:
+            return {"points": np.zeros(3 * n), "depths": np.zeros(n),
+                    "right_depths": np.zeros(n)}
+        return {name: np.nan_to_num(np.asarray(getattr(result, field), dtype=float).ravel())
+                for name, field in (("points", "p_LP"), ("depths", "Z_L"),
+                                    ("right_depths", "Z_R"))}
 
 
 class EssentialEstimator(ImagePointEstimator):
@@ -41,30 +89,7 @@ class EssentialEstimator(ImagePointEstimator):
     def __init__(self, *, desired_features, min_parallax=3e-3):
         s_star = check_point_array("desired_features",
                          np.asarray(desired_features, dtype=float).reshape(-1, 2), 2)
-        super().__init__(len(s_star))
-        self._s_star, self._min_parallax = s_star, float(min_parallax)
-        for name, size, field in (("theta_u", 3, "R_CdC"),
-                                  ("translation_direction", 3, "p_CdC_direction"),
-                                  ("parallax", 1, "parallax")):
-            self.DeclareVectorOutputPort(
-                name, size, self._MakeCalc(field),
-                prerequisites_of_calc={self._estimate.ticket()})
-        self._DeclareStatusPorts()
-
-    def _Estimate(self, s, context):
-        return estimate_essential(s, self._s_star, min_parallax=self._min_parallax)
-
-    def _MakeCalc(self, field):
-        def calc(context, output):
-            result, status = self._estimate.Eval(context)
-            if result is None:
-                value = np.zeros(output.size())
-            elif field == "R_CdC":
-                value = theta_u_from_rotation(result.R_CdC)
-            else:
-                value = np.atleast_1d(getattr(result, field))
-            output.SetFromVector(np.nan_to_num(np.asarray(value, dtype=float)))
-        return calc
+        super().__init__(_Essential(s_star, float(min_parallax)))
 
 
 class StereoDepthEstimator(ImagePointEstimator):
@@ -97,24 +122,6 @@ class StereoDepthEstimator(ImagePointEstimator):
 
     def __init__(self, *, X_LR, num_points):
         n = int(num_points)
-        super().__init__(n, extra_inputs=[("right_features", 2 * n)])
-        self._X_LR = (X_LR.GetAsMatrix4() if hasattr(X_LR, "GetAsMatrix4")
-                      else np.asarray(X_LR, dtype=float))
-        for name, size, field in (("points", 3 * n, "p_LP"), ("depths", n, "Z_L"),
-                                  ("right_depths", n, "Z_R")):
-            self.DeclareVectorOutputPort(
-                name, size, self._MakeCalc(field),
-                prerequisites_of_calc={self._estimate.ticket()})
-        self._DeclareStatusPorts()
-
-    def _Estimate(self, s, context):
-        s_right = self._extra_ports["right_features"].Eval(context).reshape(self._n, 2)
-        return triangulate_stereo(s, s_right, self._X_LR)
-
-    def _MakeCalc(self, field):
-        def calc(context, output):
-            result, _ = self._estimate.Eval(context)
-            value = (np.zeros(output.size()) if result is None
-                     else np.asarray(getattr(result, field), dtype=float).ravel())
-            output.SetFromVector(np.nan_to_num(value))
-        return calc
+        X_LR = (X_LR.GetAsMatrix4() if hasattr(X_LR, "GetAsMatrix4")
+                else np.asarray(X_LR, dtype=float))
+        super().__init__(_StereoDepth(X_LR, n))
