@@ -7,7 +7,10 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.framework import DiagramBuilder, PortDataType
+from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_vs.estimation import EstimationStatus, estimate_pose_pnp
 from drake_vs.features.points import project_points
 from drake_vs.scenes.arm import TARGET_POINTS_O
 from drake_vs.spatial import theta_u_from_rotation
@@ -137,3 +140,102 @@ def test_stereo_depth_estimator_triangulates_the_depths():
     parallel.GetInputPort("right_features").FixValue(context, s_left)
     assert parallel.GetOutputPort("valid").Eval(context)[0] == 0.0
     assert np.all(np.isfinite(parallel.GetOutputPort("depths").Eval(context)))
+
+
+def _port_list(system):
+    def describe(port):
+        return (port.get_name(), port.size() if port.get_data_type() == PortDataType.kVectorValued
+                else "abstract")
+    return ([describe(system.get_input_port(i)) for i in range(system.num_input_ports())],
+            [describe(system.get_output_port(i)) for i in range(system.num_output_ports())])
+
+
+def test_estimator_ports_keep_their_names_sizes_and_order():
+    from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
+
+    s_star, _ = project_points(X_CdO.GetAsMatrix4(), BOX)
+    assert _port_list(PoseEstimator(p_OP=BOX)) == (
+        [("features", 16), ("visibility", 8)],
+        [("X_CO", "abstract"), ("reprojection_rms", 1), ("status", 1), ("valid", 1)])
+    assert _port_list(HomographyEstimator(desired_features=s_star)) == (
+        [("features", 16), ("visibility", 8)],
+        [("theta_u", 3), ("translation_over_d", 3), ("normal", 3), ("depth_ratio", 1),
+         ("reference_point", 2), ("status", 1), ("valid", 1)])
+    assert _port_list(EssentialEstimator(desired_features=s_star)) == (
+        [("features", 16), ("visibility", 8)],
+        [("theta_u", 3), ("translation_direction", 3), ("parallax", 1), ("status", 1),
+         ("valid", 1)])
+    assert _port_list(StereoDepthEstimator(X_LR=RigidTransform([0.1, 0, 0]),
+                                           num_points=3)) == (
+        [("features", 6), ("right_features", 6), ("visibility", 3)],
+        [("points", 9), ("depths", 3), ("right_depths", 3), ("status", 1), ("valid", 1)])
+
+
+def test_pose_estimator_solves_pnp_once_per_context(monkeypatch):
+    import drake_vs.systems.estimators as estimators
+
+    system = PoseEstimator(p_OP=TARGET_POINTS_O)
+    calls = []
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return estimate_pose_pnp(*args, **kwargs)
+
+    monkeypatch.setattr(estimators, "estimate_pose_pnp", counted)
+    s, _ = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    context = _fix(system, s)
+    names = ["valid", "X_CO", "reprojection_rms", "status", "X_CO", "valid"]
+    for name in names:
+        system.GetOutputPort(name).Eval(context)
+    assert len(calls) == 1
+    system.GetInputPort("features").FixValue(context, s + 1e-3)
+    X = system.GetOutputPort("X_CO").Eval(context).GetAsMatrix4()
+    assert system.GetOutputPort("valid").Eval(context)[0] == 1.0
+    assert len(calls) == 2
+    assert not np.array_equal(X, X_CO.GetAsMatrix4())
+    # A point lost after the pose was estimated: both kinds of output follow.
+    system.GetInputPort("visibility").FixValue(context, np.array([1.0, 0.0, 1.0, 1.0]))
+    assert system.GetOutputPort("status").Eval(context)[0] == EstimationStatus.TOO_FEW_POINTS
+    npt.assert_array_equal(system.GetOutputPort("X_CO").Eval(context).GetAsMatrix4(),
+                           np.eye(4))
+    assert system.GetOutputPort("reprojection_rms").Eval(context)[0] == 0.0
+    assert len(calls) == 2
+
+
+def test_estimators_in_a_diagram_with_visibility_optional():
+    s_star, _ = project_points(X_CdO.GetAsMatrix4(), TARGET_POINTS_O)
+    s, _ = project_points(X_CO.GetAsMatrix4(), TARGET_POINTS_O)
+    builder = DiagramBuilder()
+    source = builder.AddSystem(ConstantVectorSource(s))
+    hidden = builder.AddSystem(ConstantVectorSource(np.array([1.0, 1.0, 1.0, 0.0])))
+    pose = builder.AddNamedSystem("pose", PoseEstimator(p_OP=TARGET_POINTS_O))
+    seen = builder.AddNamedSystem("seen", HomographyEstimator(desired_features=s_star))
+    lost = builder.AddNamedSystem("lost", HomographyEstimator(
+        desired_features=s_star, n_star_hint=[0.0, 0.6, 0.8], reference_s_star=[0.01, 0.02]))
+    for system in (pose, seen, lost):
+        builder.Connect(source.get_output_port(), system.GetInputPort("features"))
+    builder.Connect(hidden.get_output_port(), lost.GetInputPort("visibility"))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+
+    def value(system, name):
+        return system.GetOutputPort(name).Eval(system.GetMyContextFromRoot(context))
+
+    assert value(pose, "valid")[0] == 1.0
+    npt.assert_allclose(value(pose, "X_CO").GetAsMatrix4(), X_CO.GetAsMatrix4(), atol=1e-7)
+    assert value(seen, "valid")[0] == 1.0
+    assert value(lost, "valid")[0] == 0.0
+    assert value(lost, "status")[0] == EstimationStatus.TOO_FEW_POINTS
+    npt.assert_array_equal(value(lost, "theta_u"), np.zeros(3))
+    npt.assert_array_equal(value(lost, "translation_over_d"), np.zeros(3))
+    npt.assert_array_equal(value(lost, "normal"), [0.0, 0.6, 0.8])
+    npt.assert_array_equal(value(lost, "depth_ratio"), [1.0])
+    npt.assert_array_equal(value(lost, "reference_point"), [0.01, 0.02])
+
+
+@pytest.mark.parametrize("num_points", [0, -1])
+def test_stereo_depth_estimator_needs_a_point(num_points):
+    from drake_vs.systems.two_view_estimators import StereoDepthEstimator
+
+    with pytest.raises(ValueError, match=r"^num_points: expected at least one point"):
+        StereoDepthEstimator(X_LR=np.eye(4), num_points=num_points)

@@ -1,4 +1,6 @@
-"""Drake systems (layer 3): thin LeafSystem shells over the layer-2 methods."""
+"""Drake systems (layer 3): thin shells over the layer-2 methods, each a LeafSystem
+or a small Diagram whose LeafSystem computes its vector outputs in one packed output
+that a (C++) Demultiplexer splits into the named ports."""
 
 from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
 from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator

@@ -83,8 +83,10 @@ class ImagePointEstimate(LeafSystem):
 
 
 class ImagePointEstimator(Diagram):
-    """An ImagePointEstimate's inputs exported, then the outputs named in
-    ``abstract_outputs`` (exported as they are), then its packed parts (split)."""
+    """An image-point estimator: one ImagePointEstimate, its inputs exported in
+    order, then its outputs named in ``abstract_outputs`` as they are, then the
+    parts of its packed ``estimate`` output split by a Demultiplexer and exported
+    under their names (so every vector output comes from one Python callback)."""
 
     def __init__(self, estimate, abstract_outputs=()):
         super().__init__()

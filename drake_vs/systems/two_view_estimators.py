@@ -122,6 +122,8 @@ class StereoDepthEstimator(ImagePointEstimator):
 
     def __init__(self, *, X_LR, num_points):
         n = int(num_points)
+        if n < 1:
+            raise ValueError(f"num_points: expected at least one point, got {num_points}")
         X_LR = (X_LR.GetAsMatrix4() if hasattr(X_LR, "GetAsMatrix4")
                 else np.asarray(X_LR, dtype=float))
         super().__init__(_StereoDepth(X_LR, n))
