@@ -172,9 +172,13 @@ def _add_meshcat(builder, meshcat, setup, X_WO, X_WC, period):
                                       tube_radius=0.004, path_redraw_period=0.5)
     centre = p_WP.mean(axis=1)
     start = setup.X_WC_initial.translation()
-    # From beside and behind the start camera, so the path and target both show.
-    eye = start + 1.5 * (start - centre) + np.array([0.6, -0.6, 0.3])
-    return eye, centre
+    # From the side of the start-to-target segment (Meshcat's up, +z, is the
+    # optical axis of a world frame taken at the initial camera), far enough to
+    # show both; no floor grid, which would stand in the image plane.
+    meshcat.SetProperty("/Grid", "visible", False)
+    middle = 0.5 * (start + centre)
+    eye = middle + 1.1 * np.linalg.norm(centre - start) * np.array([0.8, -0.55, 0.25])
+    return eye, middle
 
 
 def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
