@@ -42,7 +42,7 @@ from drake_vs.loops import (
     check_points_visible,
     depth_limit,
     run_and_write,
-    run_servo_loop,
+    run_built_loop,
     scheme_configs,
     summarize_run,
 )
@@ -243,22 +243,17 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
     the summary's pose error compares the camera pose from the plant's final q
     with X_CO_desired."""
     built = built or build(scenario)
-    run = run_servo_loop(
-        built.diagram, period=scenario.period, max_steps=scenario.max_steps,
-        camera=built.camera, depth_limit=built.depth_limit,
-        desired_pixels=built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2)),
-        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook)
+    run = run_built_loop(built, scenario, simulator_hook=simulator_hook,
+                         stop_when_lost=stop_when_lost)
     trace = run.trace
     q_final = trace[[f"q{i}" for i in range(1, 7)]][-1]
     X_CO_final = built.diagram.GetSubsystemByName("X_CO").CalcPose(q_final)
     dp, dtheta = pose_error(X_CO_final.GetAsMatrix4(), built.X_CdO.GetAsMatrix4())
     q_desired = built.setup.taught.q_desired
     summary = {
-        "diagram": scenario.diagram, "scheme": scenario.scheme.name,
-        "interaction": getattr(scenario.scheme, "interaction", None),
-        "joint_law": scenario.joint_law,
+        **summarize_run(run, scenario), "joint_law": scenario.joint_law,
         "dynamics": scenario.dynamics, "desired_features": scenario.desired_features,
-        "intrinsics_error": scenario.intrinsics_error, **summarize_run(run),
+        "intrinsics_error": scenario.intrinsics_error,
         "final_pose_error_mm": 1e3 * float(dp),
         "final_pose_error_deg": math.degrees(float(dtheta)),
         "q_final": [float(v) for v in q_final],

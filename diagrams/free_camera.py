@@ -29,7 +29,7 @@ from drake_vs.loops import (
     check_points_visible,
     depth_limit,
     run_and_write,
-    run_servo_loop,
+    run_built_loop,
     scheme_configs,
     summarize_run,
 )
@@ -184,16 +184,9 @@ def _add_meshcat(builder, meshcat, setup, X_WO, X_WC, period):
 def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
     """Runs the loop sample by sample (``run_servo_loop`` gives the row
     convention and the stop rules). Returns a RunResult."""
-    built = built or build(scenario)
-    run = run_servo_loop(
-        built.diagram, period=scenario.period, max_steps=scenario.max_steps,
-        camera=built.camera, depth_limit=built.depth_limit,
-        desired_pixels=built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2)),
-        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook)
-    interaction = getattr(scenario.scheme, "interaction", None)
-    summary = {"diagram": scenario.diagram, "scheme": scenario.scheme.name,
-               "interaction": interaction, **summarize_run(run)}
-    return RunResult(run.trace, summary)
+    run = run_built_loop(built or build(scenario), scenario,
+                         simulator_hook=simulator_hook, stop_when_lost=stop_when_lost)
+    return RunResult(run.trace, summarize_run(run, scenario))
 
 
 def run(scenario, out_dir, *, meshcat=False):

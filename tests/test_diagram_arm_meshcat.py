@@ -11,6 +11,7 @@ import pytest
 
 from drake_vs.cli import main
 from drake_vs.reporting.browser import find_chromium, meshcat_scene_report, screenshot_html
+from fixtures_outputs import read_run_outputs
 from fixtures_paths import DIAGRAMS, REPO
 
 SCREENSHOT = REPO / "outputs" / "tests" / "arm_meshcat.png"
@@ -31,10 +32,7 @@ def run_dir(tmp_path_factory):
 
 
 def test_run_writes_every_output(run_dir):
-    summary = json.loads((run_dir / "summary.json").read_text())
-    for name in ("trace.csv", "summary.json", "plots.png", "meshcat.html"):
-        assert (run_dir / name).stat().st_size > 0
-        assert summary["outputs"][name] == str(run_dir / name)
+    summary = read_run_outputs(run_dir)
     for key in ("status", "steps", "final_error", "final_pixel_error_rms",
                 "final_pose_error_mm", "final_pose_error_deg", "min_depth", "max_depth"):
         assert key in summary
@@ -43,8 +41,6 @@ def test_run_writes_every_output(run_dir):
     assert summary["dynamics"] == "kinematic"
     header = (run_dir / "trace.csv").read_text().splitlines()[0].split(",")
     assert {"pixel_error_rms", "q1", "q6"} <= set(header)
-    html = (run_dir / "meshcat.html").read_text()
-    assert "<html" in html.lower() and len(html) > 1_000_000  # meshcat.js inlined
 
 
 def _colour_fraction(rgb, predicate):

@@ -9,6 +9,7 @@ import pytest
 
 from drake_vs.cli import main
 from drake_vs.reporting.browser import find_chromium, meshcat_scene_report
+from fixtures_outputs import read_run_outputs
 from fixtures_paths import DIAGRAMS
 
 
@@ -21,13 +22,8 @@ def run_dir(tmp_path_factory):
 
 
 def test_run_writes_every_output(run_dir):
-    summary = json.loads((run_dir / "summary.json").read_text())
-    for name in ("trace.csv", "summary.json", "plots.png", "meshcat.html"):
-        assert (run_dir / name).stat().st_size > 0
-        assert summary["outputs"][name] == str(run_dir / name)
+    summary = read_run_outputs(run_dir)
     assert summary["status"] == "converged" and summary["steps"] == 648
-    html = (run_dir / "meshcat.html").read_text()
-    assert "<html" in html.lower() and len(html) > 1_000_000  # meshcat.js inlined
 
 
 def test_recording_shows_the_target_and_the_camera_path(run_dir):

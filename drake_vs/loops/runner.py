@@ -20,6 +20,7 @@ __all__ = [
     "RunResult",
     "ServoRun",
     "pixel_error_rms",
+    "run_built_loop",
     "run_servo_loop",
     "summarize_run",
     "trace_columns",
@@ -168,12 +169,27 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     return ServoRun(Trace.FromArray(trace_columns(k_s, n, n_q, optional), data), status)
 
 
-def summarize_run(run):
-    """The summary fields every loop reports, from a ServoRun."""
+def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True):
+    """``run_servo_loop`` of a BuiltLoop with its scenario's ``settings``
+    (ServoSettings: period, max_steps): the goal's s* gives the pixel error."""
+    goal_pixels = built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2))
+    return run_servo_loop(
+        built.diagram, period=settings.period, max_steps=settings.max_steps,
+        camera=built.camera, depth_limit=built.depth_limit, desired_pixels=goal_pixels,
+        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook)
+
+
+def summarize_run(run, settings=None):
+    """The summary fields every loop reports, from a ServoRun; with ``settings``
+    (the scenario) also its diagram, scheme and the scheme's L̂ mode."""
     trace = run.trace
     e_norm = trace["e_norm"]
     depths = trace[trace.columns_with_prefix("Z")]
+    named = {} if settings is None else {
+        "diagram": settings.diagram, "scheme": settings.scheme.name,
+        "interaction": getattr(settings.scheme, "interaction", None)}
     return {
+        **named,
         "status": run.status, "steps": len(trace), "final_time": float(trace["t"][-1]),
         "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
         "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
