@@ -246,9 +246,12 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
     run = run_built_loop(built, scenario, simulator_hook=simulator_hook,
                          stop_when_lost=stop_when_lost)
     trace = run.trace
-    q_final = trace[[f"q{i}" for i in range(1, 7)]][-1]
-    X_CO_final = built.diagram.GetSubsystemByName("X_CO").CalcPose(q_final)
-    dp, dtheta = pose_error(X_CO_final.GetAsMatrix4(), built.X_CdO.GetAsMatrix4())
+    q = trace[[f"q{i}" for i in range(1, 7)]]
+    q_final = q[-1] if len(q) else np.full(6, np.nan)
+    dp = dtheta = math.nan
+    if len(q):
+        X_CO_final = built.diagram.GetSubsystemByName("X_CO").CalcPose(q_final)
+        dp, dtheta = pose_error(X_CO_final.GetAsMatrix4(), built.X_CdO.GetAsMatrix4())
     q_desired = built.setup.taught.q_desired
     summary = {
         **summarize_run(run, scenario), "joint_law": scenario.joint_law,

@@ -1,42 +1,91 @@
-"""The command line: ``drake-vs run SCENARIO.yaml --out DIR``."""
+"""The command line: ``drake-vs run SCENARIO.yaml --out DIR``.
+
+Exit codes: 2 for a scenario refused before the run (one line on stderr, nothing
+written), 0 for a run that ended with any servo status, 3 when its simulation
+failed and 130 when it was interrupted (Ctrl-C, SIGTERM); every run that started
+has written its outputs, with the status that says what happened.
+"""
 
 import argparse
+import contextlib
 import importlib
+import os
+import signal
 import sys
 
 from pydrake.common.yaml import yaml_load_file
+
+from drake_vs.loops.status import EXIT_CODES, RunStatus
+
+__all__ = ["main"]
 
 
 def _diagram_module(filename):
     from drake_vs.diagrams import DIAGRAMS
 
-    data = yaml_load_file(str(filename)) or {}
+    if os.path.isdir(filename):
+        raise ValueError(f"{filename}: is a folder, not a scenario YAML file")
+    if not os.path.exists(filename):
+        raise ValueError(f"{filename}: no such file")
+    try:
+        data = yaml_load_file(str(filename)) or {}
+    except RuntimeError as e:  # The YAML parser's message names the line.
+        raise ValueError(f"{filename}: {str(e).splitlines()[0]}") from None
     name = data.get("diagram") if isinstance(data, dict) else None
-    if name not in DIAGRAMS:
+    if not isinstance(name, str) or name not in DIAGRAMS:
         raise ValueError(
             f"{filename}: field 'diagram' must be one of {sorted(DIAGRAMS)}, got {name!r}")
     return importlib.import_module(DIAGRAMS[name])
 
 
+def _check_out(out):
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise ValueError(f"--out {out}: exists and is not a folder")
+    parent = os.path.dirname(os.path.abspath(out))
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--out {out}: {parent} is not writable")
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM ends a run the way Ctrl-C does: as KeyboardInterrupt."""
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run_command(args):
     module = _diagram_module(args.scenario)
+    _check_out(args.out)
     scenario = module.load_scenario(filename=args.scenario)
-    summary = module.run(scenario, args.out, **({"meshcat": True} if args.meshcat else {}))
-    print(f"{args.scenario}: {summary['status']} after {summary['steps']} steps, "
+    with _sigterm_as_interrupt():
+        summary = module.run(scenario, args.out,
+                             **({"meshcat": True} if args.meshcat else {}))
+    status = RunStatus(summary["status"])
+    print(f"{args.scenario}: {status} after {summary['steps']} steps, "
           f"final error {summary['final_error']:.3g}; outputs in {args.out}/")
+    if summary.get("message"):
+        print(f"  {summary['message'].splitlines()[0]}")
     for name, path in summary.get("outputs", {}).items():
         print(f"  {name}: {path}")
-    return 0
+    return EXIT_CODES.get(status, 0)
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="drake-vs", description=__doc__)
+    parser = argparse.ArgumentParser(prog="drake-vs", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="run a scenario YAML headless")
     run.add_argument("scenario", help="scenario YAML (its 'diagram:' field picks the loop)")
     run.add_argument("--out", required=True, help="output folder (created if missing)")
     run.add_argument("--meshcat", action="store_true",
-                     help="serve the live scene in Meshcat (diagrams that draw one)")
+                     help="serve the live scene in Meshcat while it runs")
     args = parser.parse_args(argv)
     try:
         return run_command(args)

@@ -121,6 +121,7 @@ def test_summary_is_strict_json_with_non_finite_values_as_strings(tmp_path):
 
 def test_a_run_summary_has_every_field(tutorial, tmp_path):
     summary = tutorial[2].summary
+    assert tutorial[2].summary["message"] is None  # Set only for a failed run.
     for name in ("diagram", "scheme", "interaction", "status", "steps", "final_time",
                  "initial_error", "final_error", "final_pixel_error_rms", "min_depth",
                  "max_depth"):

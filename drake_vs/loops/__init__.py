@@ -31,6 +31,7 @@ from drake_vs.loops.scenario import (
 )
 from drake_vs.loops.schemes import add_scheme, add_servo_law
 from drake_vs.loops.sensors import AddDiskCamera, AddPointSensor
+from drake_vs.loops.status import EXIT_CODES, RunStatus
 
 __all__ = [
     "AddDiskCamera",
@@ -39,11 +40,13 @@ __all__ = [
     "AddPointSensor",
     "AddServoScheme",
     "BuiltLoop",
+    "EXIT_CODES",
     "ExportLoopOutputs",
     "Goal",
     "Measurements",
     "OUTPUT_FILES",
     "RunResult",
+    "RunStatus",
     "SchemePorts",
     "ServoRun",
     "ServoSettings",

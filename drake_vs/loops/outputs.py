@@ -22,13 +22,16 @@ def run_and_write(scenario, out_dir, *, build, simulate, live=False):
     simulator_hook=…)`` while Meshcat records, and writes OUTPUT_FILES into
     ``out_dir``. With ``live`` the Meshcat URL is printed, the run is paced at
     real time and afterwards (on a terminal) it waits for Enter before the server
-    closes. Returns the summary, with ``wall_time_s`` and the output paths."""
-    os.makedirs(out_dir, exist_ok=True)
+    closes. The files are written however the run ended (``simulation_failed``
+    and ``interrupted`` included: the runner returns the samples recorded); a
+    scenario refused by ``build`` writes nothing. Returns the summary, with
+    ``wall_time_s`` and the output paths."""
     meshcat = Meshcat(MeshcatParams(host="localhost"))
+    start = time.perf_counter()
+    built = build(scenario, meshcat=meshcat)  # Refusals raise here: nothing written.
+    os.makedirs(out_dir, exist_ok=True)
     if live:
         print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    start = time.perf_counter()
-    built = build(scenario, meshcat=meshcat)
     if built.view is not None:
         eye, target = built.view
         meshcat.SetCameraPose(camera_in_world=eye, target_in_world=target)
@@ -45,8 +48,12 @@ def run_and_write(scenario, out_dir, *, build, simulate, live=False):
     result = simulate(scenario, built=built, simulator_hook=prepare)
     meshcat.StopRecording()
     # The final state drawn once more: visualizers that redraw their paths only
-    # now and then (CameraPathVisualizer) draw all of it.
-    simulators[0].get_system().ForcedPublish(simulators[0].get_context())
+    # now and then (CameraPathVisualizer) draw all of it. After a failed step the
+    # context may not be one to draw: the recording then keeps what it had.
+    try:
+        simulators[0].get_system().ForcedPublish(simulators[0].get_context())
+    except Exception:
+        pass
     meshcat.PublishRecording()
     summary = result.summary
     summary["wall_time_s"] = time.perf_counter() - start

@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_vs.control.status import ServoStatus
+from drake_vs.loops.status import RunStatus
 from drake_vs.reporting.trace import Trace
 from drake_vs.spatial import theta_u_from_rotation
 
@@ -35,11 +36,12 @@ OPTIONAL_RECORDED = ("active_law",)
 
 @dataclasses.dataclass
 class ServoRun:
-    """What ``run_servo_loop`` returns: the trace and the status it ended with
-    (``converged``, ``max_steps``, ``features_lost`` or ``diverged``)."""
+    """What ``run_servo_loop`` returns: the trace of the samples recorded, the
+    RunStatus it ended with, and for SIMULATION_FAILED or INTERRUPTED the reason."""
 
     trace: Trace
-    status: str
+    status: RunStatus
+    message: str | None = None
 
 
 @dataclasses.dataclass
@@ -88,7 +90,10 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     or a depth exceeds ``depth_limit`` (``diverged``), or after ``max_steps``
     samples (``max_steps``). With ``stop_when_lost=False`` a run goes on after
     FEATURES_LOST (its outcome is then ``features_lost`` if the last sample had
-    lost them), to show what the loop does without features.
+    lost them), to show what the loop does without features. Whatever stops it
+    — the simulator raising (``simulation_failed``, with its message) or a
+    KeyboardInterrupt (``interrupted``) included — it returns the samples
+    recorded until then; a sample cut short is dropped.
 
     ``camera`` (a PinholeCamera) and ``desired_pixels`` (n, 2), the goal image of
     the target points, give the pixel columns and ``pixel_error_rms``. A diagram
@@ -115,49 +120,58 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     # points, Z, q, optional. Grown by doubling: never sized by max_steps.
     cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o])
     raw = np.empty((min(max_steps, 256), cols[-1]))
-    status = "max_steps"
-    if simulator_hook is not None:
-        simulator_hook(simulator)
-    simulator.Initialize()
-    for k in range(max_steps):
-        if k > 0:
-            simulator.AdvanceTo(k * period)
-        if k == len(raw):
-            raw = np.concatenate([raw, np.empty_like(raw)])
-        row = raw[k]
-        # The measurements first: the controller's update below then reuses these
-        # cached values, where reading them after it would compute them again.
-        row[0] = context.get_time()
-        row[cols[3]:cols[4]] = port["X_CO"].Eval(context).GetAsMatrix34().ravel()
-        row[cols[4]:cols[5]] = port["features"].Eval(context)
-        row[cols[6]] = cond_port.Eval(context)[0] if cond_port else np.nan
-        row[cols[7]:cols[8]] = port["image_points"].Eval(context)
-        row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
-        if q_port:
-            row[cols[9]:cols[10]] = q_port.Eval(context)
-        simulator.AdvancePendingEvents()  # The controller samples at t_k.
-        e = port["error"].Eval(context)
-        code = port["status"].Eval(context)[0]
-        row[cols[1]:cols[2]] = port["camera_twist"].Eval(context)
-        for j, optional_port in enumerate(optional_ports):  # After the update.
-            row[cols[10] + j] = optional_port.Eval(context)[0]
-        row[cols[2]] = np.sqrt(e @ e)
-        row[cols[5]] = code
-        if code == ServoStatus.CONVERGED:
-            status = "converged"
-            break
-        if code == ServoStatus.FEATURES_LOST:
-            status = "features_lost"
-            if stop_when_lost:
+    status, message, recorded = RunStatus.MAX_STEPS, None, 0
+    try:
+        if simulator_hook is not None:
+            simulator_hook(simulator)
+        simulator.Initialize()
+        for k in range(max_steps):
+            if k > 0:
+                simulator.AdvanceTo(k * period)
+            if k == len(raw):
+                raw = np.concatenate([raw, np.empty_like(raw)])
+            row = raw[k]
+            # The measurements first: the controller's update below then reuses
+            # these cached values, where reading them after it would compute them
+            # again.
+            row[0] = context.get_time()
+            row[cols[3]:cols[4]] = port["X_CO"].Eval(context).GetAsMatrix34().ravel()
+            row[cols[4]:cols[5]] = port["features"].Eval(context)
+            row[cols[6]] = cond_port.Eval(context)[0] if cond_port else np.nan
+            row[cols[7]:cols[8]] = port["image_points"].Eval(context)
+            row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
+            if q_port:
+                row[cols[9]:cols[10]] = q_port.Eval(context)
+            simulator.AdvancePendingEvents()  # The controller samples at t_k.
+            e = port["error"].Eval(context)
+            code = port["status"].Eval(context)[0]
+            row[cols[1]:cols[2]] = port["camera_twist"].Eval(context)
+            for j, optional_port in enumerate(optional_ports):  # After the update.
+                row[cols[10] + j] = optional_port.Eval(context)[0]
+            row[cols[2]] = np.sqrt(e @ e)
+            row[cols[5]] = code
+            recorded = k + 1
+            if code == ServoStatus.CONVERGED:
+                status = RunStatus.CONVERGED
                 break
-            continue
-        status = "max_steps"
-        # cond(L̂) = inf only says that L̂ lost rank (a status): not checked here.
-        if not np.all(np.isfinite(row[:cols[6]])) or Z.max() > depth_limit:
-            status = "diverged"
-            break
-    raw = raw[:k + 1]
-
+            if code == ServoStatus.FEATURES_LOST:
+                status = RunStatus.FEATURES_LOST
+                if stop_when_lost:
+                    break
+                continue
+            status = RunStatus.MAX_STEPS
+            # cond(L̂) = inf only says that L̂ lost rank (a status): not checked.
+            if not np.all(np.isfinite(row[:cols[6]])) or Z.max() > depth_limit:
+                status = RunStatus.DIVERGED
+                break
+    except KeyboardInterrupt:
+        status, message = RunStatus.INTERRUPTED, "interrupted (Ctrl-C or SIGTERM)"
+    except Exception as e:  # The simulator's (or a system's) failure ends the run.
+        status, message = RunStatus.SIMULATION_FAILED, f"{type(e).__name__}: {e}"
+    raw = raw[:recorded]
+    columns = trace_columns(k_s, n, n_q, optional)
+    if recorded == 0:  # Failed before its first sample: an empty trace.
+        return ServoRun(Trace(columns), status, message)
     X_CO = raw[:, cols[3]:cols[4]].reshape(-1, 3, 4)
     pixels = camera.normalized_to_pixel(raw[:, cols[7]:cols[8]].reshape(len(raw), n, 2))
     data = np.column_stack([
@@ -166,7 +180,7 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         pixels.reshape(len(raw), -1), raw[:, cols[8]:cols[9]],
         pixel_error_rms(pixels, desired_pixels), raw[:, cols[9]:],
     ])
-    return ServoRun(Trace.FromArray(trace_columns(k_s, n, n_q, optional), data), status)
+    return ServoRun(Trace.FromArray(columns, data), status, message)
 
 
 def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True):
@@ -181,17 +195,25 @@ def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True)
 
 def summarize_run(run, settings=None):
     """The summary fields every loop reports, from a ServoRun; with ``settings``
-    (the scenario) also its diagram, scheme and the scheme's L̂ mode."""
+    (the scenario) also its diagram, scheme and the scheme's L̂ mode. A run that
+    recorded no sample reports NaN values; ``message`` says why a run failed or
+    was interrupted (None otherwise)."""
     trace = run.trace
-    e_norm = trace["e_norm"]
-    depths = trace[trace.columns_with_prefix("Z")]
     named = {} if settings is None else {
         "diagram": settings.diagram, "scheme": settings.scheme.name,
         "interaction": getattr(settings.scheme, "interaction", None)}
+
+    def last(name, reduce=lambda column: column[-1]):
+        column = trace[name]
+        return float(reduce(column)) if column.size else float("nan")
+
+    depths = trace.columns_with_prefix("Z")
     return {
         **named,
-        "status": run.status, "steps": len(trace), "final_time": float(trace["t"][-1]),
-        "initial_error": float(e_norm[0]), "final_error": float(e_norm[-1]),
-        "final_pixel_error_rms": float(trace["pixel_error_rms"][-1]),
-        "min_depth": float(depths.min()), "max_depth": float(depths.max()),
+        "status": str(run.status), "message": run.message, "steps": len(trace),
+        "final_time": last("t"),
+        "initial_error": last("e_norm", lambda column: column[0]),
+        "final_error": last("e_norm"),
+        "final_pixel_error_rms": last("pixel_error_rms"),
+        "min_depth": last(depths, np.min), "max_depth": last(depths, np.max),
     }

@@ -35,7 +35,8 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
     for i, (u_name, v_name) in enumerate(zip(us, vs)):
         u, v = trace[u_name], trace[v_name]
         ax.plot(u, v, "-", color=f"C{i}", lw=1.5)
-        ax.plot(u[0], v[0], "o", color=f"C{i}", mfc="none", ms=8)
+        if len(u):  # A run that failed before its first sample has no start.
+            ax.plot(u[0], v[0], "o", color=f"C{i}", mfc="none", ms=8)
     desired = np.asarray(desired_pixels)
     ax.plot(desired[:, 0], desired[:, 1], "x", color="r", ms=10, mew=2, label="desired")
     ax.set_xlim(0, image_size[0])
@@ -62,7 +63,8 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
     ax = fig.add_subplot(1, 3, 3, projection="3d")
     p = 100 * camera_path_in_desired_frame(trace, X_CdO)
     ax.plot(p[:, 0], p[:, 1], p[:, 2], "b-")
-    ax.scatter(*p[0], color="b", marker="o", label="start")
+    if len(p):
+        ax.scatter(*p[0], color="b", marker="o", label="start")
     ax.scatter(0, 0, 0, color="r", marker="x", s=60, label="desired")
     # One scale on all three axes, so that round-off on an axis the camera does not
     # move along is not blown up into a path.
