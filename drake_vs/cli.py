@@ -13,8 +13,10 @@ import os
 import signal
 import sys
 
+import yaml
 from pydrake.common.yaml import yaml_load_file
 
+from drake_vs.loops.scenario import yaml_error_text
 from drake_vs.loops.status import EXIT_CODES, RunStatus
 
 __all__ = ["main"]
@@ -29,8 +31,8 @@ def _diagram_module(filename):
         raise ValueError(f"{filename}: no such file")
     try:
         data = yaml_load_file(str(filename)) or {}
-    except RuntimeError as e:  # The YAML parser's message names the line.
-        raise ValueError(f"{filename}: {str(e).splitlines()[0]}") from None
+    except (yaml.YAMLError, RuntimeError) as e:
+        raise ValueError(yaml_error_text(filename, e)) from None
     name = data.get("diagram") if isinstance(data, dict) else None
     if not isinstance(name, str) or name not in DIAGRAMS:
         raise ValueError(

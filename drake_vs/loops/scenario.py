@@ -3,6 +3,7 @@ loading from YAML (with the fields that moved named), and the start/goal checks.
 
 import dataclasses
 
+import yaml
 from pydrake.common.yaml import yaml_load_data, yaml_load_file, yaml_load_typed
 
 from drake_vs.checks import check_integer, check_non_negative, check_positive
@@ -14,6 +15,7 @@ __all__ = [
     "check_points_visible",
     "depth_limit",
     "load_scenario_file",
+    "yaml_error_text",
 ]
 
 # Fields that used to be top-level and now live in a scheme config.
@@ -73,6 +75,14 @@ class ServoSettings:
         self.scheme.Validate("scheme")
 
 
+def yaml_error_text(where, error):
+    """One line for a YAML parser's (multi-line) error: where, the line, what."""
+    mark = getattr(error, "problem_mark", None)
+    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+    line = f" line {mark.line + 1}:" if mark is not None else ""
+    return f"{where}:{line} {problem}"
+
+
 def load_scenario_file(schema, *, filename=None, data=None):
     """Loads ``schema`` (a ServoSettings dataclass) from a YAML file or string with
     ``yaml_load_typed``; a field that moved into the scheme config is refused with
@@ -80,7 +90,11 @@ def load_scenario_file(schema, *, filename=None, data=None):
     if (filename is None) == (data is None):
         raise ValueError("give exactly one of filename= or data=")
     where = filename if filename is not None else "scenario"
-    raw = yaml_load_file(str(filename)) if filename is not None else yaml_load_data(data)
+    try:
+        raw = (yaml_load_file(str(filename)) if filename is not None
+               else yaml_load_data(data))
+    except yaml.YAMLError as e:
+        raise ValueError(yaml_error_text(where, e)) from None
     if isinstance(raw, dict):
         for name, example in _MOVED_TO_SCHEME.items():
             if name in raw:
