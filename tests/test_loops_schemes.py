@@ -52,10 +52,9 @@ def test_scheme_ports_carry_e_and_a_consistent_interaction_matrix(config):
     L = value(ports.interaction_matrix).reshape(k, 6)
     L_pinv = value(ports.interaction_matrix_pinv).reshape(6, k)
     np.testing.assert_allclose(L_pinv, np.linalg.pinv(L), atol=1e-9)
-    sv = np.linalg.svd(L, compute_uv=False)
-    if np.linalg.matrix_rank(L) == 6:
-        assert value(ports.condition_number)[0] == pytest.approx(sv[0] / sv[-1],
-                                                                 rel=1e-9)
+    sv = np.linalg.svd(L, compute_uv=False)  # min(k, 6) values: all of full rank.
+    assert np.linalg.matrix_rank(L) == min(k, 6)
+    assert value(ports.condition_number)[0] == pytest.approx(sv[0] / sv[-1], rel=1e-9)
     assert ports.controller is None
 
 
@@ -86,8 +85,10 @@ def test_pose_based_schemes_estimate_the_pose_where_the_sensor_measures_none(con
     # PnP of the exact image points recovers the pose: the same features.
     np.testing.assert_allclose(value_e(estimated.features), value_m(measured.features),
                                atol=1e-9)
-    if config.name != "switching":  # Its law reads the sensor's visibility.
-        assert estimated.visibility.get_name() == "valid"
+    # PnP's validity gates the law, except for switching, whose own law reads the
+    # image points and so the sensor's visibility.
+    expected = "visibility" if config.name == "switching" else "valid"
+    assert estimated.visibility.get_name() == expected
 
 
 def test_an_object_that_is_not_a_scheme_config_is_refused():

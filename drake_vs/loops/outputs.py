@@ -8,6 +8,7 @@ import time
 
 from pydrake.geometry import Meshcat, MeshcatParams
 
+from drake_vs.loops.status import RunStatus
 from drake_vs.reporting.plots import plot_servo_run
 from drake_vs.reporting.trace import write_summary
 
@@ -48,12 +49,10 @@ def run_and_write(scenario, out_dir, *, build, simulate, live=False):
     result = simulate(scenario, built=built, simulator_hook=prepare)
     meshcat.StopRecording()
     # The final state drawn once more: visualizers that redraw their paths only
-    # now and then (CameraPathVisualizer) draw all of it. After a failed step the
-    # context may not be one to draw: the recording then keeps what it had.
-    try:
+    # now and then (CameraPathVisualizer) draw all of it. Not after a failed
+    # step, whose context may not be one to draw: the recording keeps what it had.
+    if result.summary["status"] != str(RunStatus.SIMULATION_FAILED):
         simulators[0].get_system().ForcedPublish(simulators[0].get_context())
-    except Exception:
-        pass
     meshcat.PublishRecording()
     summary = result.summary
     summary["wall_time_s"] = time.perf_counter() - start
