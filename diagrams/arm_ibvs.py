@@ -25,9 +25,8 @@ from pydrake.systems.sensors import CameraConfig
 
 from drake_vs.checks import (
     check_choice,
-    check_integer,
     check_non_negative,
-    check_positive,
+    check_range,
     check_shape,
     check_transform,
 )
@@ -47,8 +46,15 @@ from drake_vs.loops import (
     summarize_run,
 )
 from drake_vs.loops.robots import JOINT_LAWS
+from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size, check_scheme_views
+from drake_vs.loops.stall import JointLimitStop
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
-from drake_vs.scenes.arm import TARGET_POINTS_O, VIPER850_Q_READY
+from drake_vs.scenes.arm import (
+    TARGET_POINTS_O,
+    VIPER850_POSITION_LOWER,
+    VIPER850_POSITION_UPPER,
+    VIPER850_Q_READY,
+)
 from drake_vs.scenes.arm_station import ARM_DYNAMICS, RENDERER_NAME, AddArmStation, PdGains
 from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
 from drake_vs.spatial import pose_error
@@ -67,7 +73,9 @@ class Scenario(ServoSettings):
     """An eye-in-hand scenario for the Viper 850 (see diagrams/arm_*.yaml).
 
     The servo fields (``scheme``, ``gain``, ``period``, ``max_steps``,
-    ``stop_error``, ``divergence_depth_ratio``) are ServoSettings'. ``X_WO`` is the
+    ``stop_error``, ``divergence_depth_ratio``, ``max_wall_s``) are ServoSettings'.
+    ``image_size`` [px] and ``fov_y_deg`` keep to ``check_image_size`` and
+    ``check_fov_y_deg``; ``time_step`` is in [0.1 ms, period]. ``X_WO`` is the
     target plate's pose in the world (the arm's base is the world origin),
     ``X_CO_desired`` the plate in the camera frame at the goal, ``q_initial`` the
     arm's start [rad]. ``dynamics`` is "kinematic" or "dynamic" (the plant with
@@ -77,8 +85,9 @@ class Scenario(ServoSettings):
     ``joint_law``: the arm follows the law's camera twist ("twist", 34.35) or
     applies q̇ = −λ Ĵ_s⁺ e with Ĵ_s = L̂ ᶜX_N J(q) ("direct", 34.38; then the
     trace's twist columns are the law's −λ L̂⁺ e, not applied). ``damping``,
-    ``singular_threshold`` and ``position_limit_time_constant`` are the
-    JointSpaceMapper's.
+    ``singular_threshold`` and ``position_limit_time_constant`` (in (period, 10 s])
+    are the JointSpaceMapper's. ``q_initial`` is within the joint limits. ``joint_limit`` (a JointLimitStop) says when a joint held
+    at its limit ends the run with ``joint_limit``.
     """
 
     diagram: str = "arm_ibvs"
@@ -101,6 +110,7 @@ class Scenario(ServoSettings):
     damping: float = 0.0
     singular_threshold: float = 0.0
     position_limit_time_constant: float = 0.1
+    joint_limit: JointLimitStop = dataclasses.field(default_factory=JointLimitStop)
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -130,16 +140,25 @@ def _camera_config(scenario):
 def resolve(scenario):
     """Checks every field once; raises ValueError naming the first bad one."""
     scenario.ValidateServoSettings("arm_ibvs")
-    check_positive("fov_y_deg", scenario.fov_y_deg)
-    check_positive("time_step", scenario.time_step)
-    tau = check_positive("position_limit_time_constant",
-                         scenario.position_limit_time_constant)
-    if tau <= scenario.period:
-        # q̇ is held over a period: a step of length T toward a limit at most
-        # T/τ of the way there never crosses it only if T < τ.
-        raise ValueError(
-            f"position_limit_time_constant: must exceed the period "
-            f"{scenario.period:.4g} s, got {tau!r}")
+    scenario.joint_limit.Validate("joint_limit")
+    check_fov_y_deg("fov_y_deg", scenario.fov_y_deg)
+    # time_step ≥ 0.1 ms: the plant costs ~0.1 wall s per simulated s at 2 ms and
+    # ~1 s at 0.1 ms (measured, 2 cores), so ~10 s at 0.01 ms, for what 1 ms
+    # already gives (arm_ibvs.yaml).
+    check_range("time_step", scenario.time_step, at_least=1e-4, at_most=scenario.period,
+                unit=" s", why="≤ the period")
+    # q̇ is held over a period: a step of length T toward a limit at most T/τ of
+    # the way there never crosses it only if T < τ. Beyond 10 s every joint moves
+    # at most (distance to its limit)/τ, a tenth of a rad/s: a frozen arm.
+    check_range("position_limit_time_constant", scenario.position_limit_time_constant,
+                above=scenario.period, at_most=10.0, unit=" s", why="> the period")
+    for name in ("kp", "kd"):  # AddArmStation's rule, checked before teaching.
+        gains = getattr(scenario.pd_gains, name, None)
+        gains = check_shape(f"pd_gains.{name}", [gains] if np.isscalar(gains) else gains,
+                            (None,))
+        if len(gains) not in (1, 6) or np.any(gains < 0):
+            raise ValueError(f"pd_gains.{name}: expected 1 or 6 values ≥ 0, got "
+                             f"{gains.tolist()}")
     check_choice("dynamics", scenario.dynamics, ARM_DYNAMICS)
     check_choice("joint_law", scenario.joint_law, JOINT_LAWS)
     if scenario.joint_law == "direct" and isinstance(
@@ -149,20 +168,24 @@ def resolve(scenario):
     check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
     check_non_negative("damping", scenario.damping)
     check_non_negative("singular_threshold", scenario.singular_threshold)
-    if not abs(scenario.intrinsics_error) < 0.5:
-        raise ValueError(f"intrinsics_error: must be in (−0.5, 0.5), got "
-                         f"{scenario.intrinsics_error!r}")
+    check_range("intrinsics_error", scenario.intrinsics_error, above=-0.5, below=0.5)
     if len(scenario.image_size) != 2:
         raise ValueError(f"image_size: expected [width, height], got {scenario.image_size!r}")
-    for value in scenario.image_size:
-        check_integer("image_size", value, minimum=1)
+    check_image_size("image_size", *scenario.image_size, sides=("[0]", "[1]"))
     q = check_shape("q_initial", scenario.q_initial, (6,))
+    for i, (q_i, lower, upper) in enumerate(zip(q, VIPER850_POSITION_LOWER,
+                                                 VIPER850_POSITION_UPPER)):
+        if not lower <= q_i <= upper:
+            raise ValueError(
+                f"q_initial[{i}]: joint{i + 1} at {math.degrees(q_i):.4g}° is outside "
+                f"its range [{math.degrees(lower):.4g}°, {math.degrees(upper):.4g}°]")
     X_WO = check_transform("X_WO", scenario.X_WO)
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
     config = _camera_config(scenario)
     true_camera = CameraModelFromConfig(config)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), TARGET_POINTS_O,
                          true_camera)
+    check_scheme_views(scenario.scheme, TARGET_POINTS_O, X_CdO.GetAsMatrix4())
     return Setup(q, X_WO, X_CdO, config, true_camera.Miscalibrated(scenario.intrinsics_error))
 
 
@@ -205,15 +228,18 @@ def build(scenario, *, meshcat=None, taught=None):
         builder, station=station, period=scenario.period, scheme=scheme, law=law,
         joint_law=scenario.joint_law, gain=scenario.gain, damping=scenario.damping,
         singular_threshold=scenario.singular_threshold,
-        position_limit_time_constant=scenario.position_limit_time_constant)
+        position_limit_time_constant=scenario.position_limit_time_constant,
+        near_limit_angle=math.radians(scenario.joint_limit.margin_deg))
     pose = builder.AddNamedSystem("X_CO", FramePoseFromPositions(
         plant=station.plant, model_instance=station.arm, frame_A=station.camera_frame,
         frame_B=station.plate_frame, output_name="X_CO"))
     builder.Connect(station.position, pose.get_input_port())
     X_WC = sensor.GetOutputPort("body_pose_in_world")
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
-                      X_CO=pose.GetOutputPort("X_CO"), X_WC=X_WC, extra={
+                      X_CO=pose.GetOutputPort("X_CO"), X_WC=X_WC,
+                      command_scale=mapper.GetOutputPort("command_scale"), extra={
                           "q": station.position,
+                          "limited_joint": mapper.GetOutputPort("limited_joint"),
                           "velocity_command": mapper.GetOutputPort("velocity_command"),
                           "manipulability": mapper.GetOutputPort("manipulability")})
     view = None
@@ -235,7 +261,7 @@ def build(scenario, *, meshcat=None, taught=None):
         depth_limit=depth_limit(scenario, goal.Z_star, goal.Z_initial),
         title=f"arm_ibvs {scenario.scheme.name}"
               f" ({', '.join(filter(None, (interaction, scenario.dynamics)))})",
-        view=view)
+        view=view, joint_limit=scenario.joint_limit)
 
 
 def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):

@@ -16,7 +16,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_vs.camera_model import PinholeCamera
-from drake_vs.checks import check_integer, check_positive, check_shape, check_transform
+from drake_vs.checks import check_positive, check_shape, check_transform
 from drake_vs.loops import (
     AddFreeCamera,
     AddPointSensor,
@@ -30,8 +30,13 @@ from drake_vs.loops import (
     depth_limit,
     run_and_write,
     run_built_loop,
-    scheme_configs,
     summarize_run,
+)
+from drake_vs.loops.scene_checks import (
+    check_fov_y_deg,
+    check_image_size,
+    check_scheme_views,
+    check_target_points,
 )
 from drake_vs.systems import CameraPathVisualizer
 
@@ -48,9 +53,8 @@ class CameraIntrinsics:
     fov_y_deg: float = 60.0
 
     def Build(self):
-        check_integer("camera.width", self.width, minimum=1)
-        check_integer("camera.height", self.height, minimum=1)
-        check_positive("camera.fov_y_deg", self.fov_y_deg)
+        check_image_size("camera", self.width, self.height)
+        check_fov_y_deg("camera.fov_y_deg", self.fov_y_deg)
         try:
             return PinholeCamera.FromFovY(self.width, self.height, self.fov_y_deg)
         except ValueError as e:
@@ -62,7 +66,9 @@ class Scenario(ServoSettings):
     """A free-flying camera scenario (see diagrams/free_camera_*.yaml).
 
     The servo fields (``scheme``, ``gain``, ``period``, ``max_steps``,
-    ``stop_error``, ``divergence_depth_ratio``) are ServoSettings'. Poses: X_CO_*
+    ``stop_error``, ``divergence_depth_ratio``, ``max_wall_s``) are ServoSettings'.
+    ``target_points`` keep to ``check_target_points`` (as many as the scheme needs,
+    distinct, not on a line, …). Poses: X_CO_*
     are the target in the camera frame (ᶜM_o); the world frame is the initial
     camera frame unless X_WC_initial says otherwise. ``max_linear_speed`` and
     ``max_angular_speed`` saturate the applied twist (.inf: none).
@@ -99,15 +105,15 @@ def resolve(scenario):
     check_positive("max_linear_speed", scenario.max_linear_speed, allow_inf=True)
     check_positive("max_angular_speed", scenario.max_angular_speed, allow_inf=True)
     p_OP = check_shape("target_points", scenario.target_points, (None, 3))
-    if (isinstance(scenario.scheme, scheme_configs.IbvsPoints) and len(p_OP) < 3):
-        raise ValueError(f"target_points: IBVS of 6 dof needs at least 3 points "
-                         f"(k ≥ 6 features), got {len(p_OP)}")
+    check_target_points("target_points", p_OP, scenario.scheme)
     camera = scenario.camera.Build()
     X_CO_initial = check_transform("X_CO_initial", scenario.X_CO_initial)
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
     X_WC_initial = check_transform("X_WC_initial", scenario.X_WC_initial)
     check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), p_OP, camera)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), p_OP, camera)
+    check_scheme_views(scenario.scheme, p_OP, X_CdO.GetAsMatrix4(),
+                       X_CO_initial.GetAsMatrix4())
     return Setup(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera)
 
 
@@ -117,7 +123,8 @@ def build(scenario, *, meshcat=None):
     The diagram exports ExportLoopOutputs' outputs (``camera_twist``, ``status``,
     ``error``, ``features``, ``desired_features``, ``condition_number`` where the
     law has an L̂, ``X_CO``, ``X_WC``, ``image_points`` (the projected target
-    points, normalised), ``depths``, ``visibility``) and ``applied_camera_twist``.
+    points, normalised), ``depths``, ``visibility``, ``command_scale``) and
+    ``applied_camera_twist``.
 
     Args:
         scenario: a Scenario.
@@ -139,7 +146,8 @@ def build(scenario, *, meshcat=None):
                                  measurements=measurements,
                                  camera_twist_input=camera.GetInputPort("camera_twist"))
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
-                      X_CO=measurements.X_CO, X_WC=X_WC, extra={
+                      X_CO=measurements.X_CO, X_WC=X_WC,
+                      command_scale=camera.GetOutputPort("command_scale"), extra={
                           "applied_camera_twist":
                               camera.GetOutputPort("applied_camera_twist")})
     view = None

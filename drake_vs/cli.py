@@ -9,6 +9,7 @@ has written its outputs, with the status that says what happened.
 import argparse
 import contextlib
 import importlib
+import logging
 import os
 import signal
 import sys
@@ -16,7 +17,8 @@ import sys
 import yaml
 from pydrake.common.yaml import yaml_load_file
 
-from drake_vs.loops.scenario import yaml_error_text
+from drake_vs.checks import check_positive
+from drake_vs.loops.yaml_checks import yaml_error_text
 from drake_vs.loops.status import EXIT_CODES, RunStatus
 
 __all__ = ["main"]
@@ -67,6 +69,9 @@ def run_command(args):
     module = _diagram_module(args.scenario)
     _check_out(args.out)
     scenario = module.load_scenario(filename=args.scenario)
+    if args.max_wall_s is not None:
+        scenario.max_wall_s = check_positive("--max-wall-s", args.max_wall_s,
+                                             allow_inf=True)
     with _sigterm_as_interrupt():
         summary = module.run(scenario, args.out,
                              **({"meshcat": True} if args.meshcat else {}))
@@ -88,7 +93,13 @@ def main(argv=None):
     run.add_argument("--out", required=True, help="output folder (created if missing)")
     run.add_argument("--meshcat", action="store_true",
                      help="serve the live scene in Meshcat while it runs")
+    run.add_argument("--max-wall-s", type=float, metavar="SECONDS",
+                     help="end the run after this wall-clock time (status "
+                          "max_wall_time; overrides the scenario's max_wall_s)")
     args = parser.parse_args(argv)
+    # Drake's INFO lines (Meshcat's "listening on …") would make a refusal two
+    # lines on stderr; a live run prints the Meshcat URL itself.
+    logging.getLogger("drake").setLevel(logging.WARNING)
     try:
         return run_command(args)
     except (ValueError, FileNotFoundError) as e:

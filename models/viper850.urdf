@@ -39,6 +39,12 @@
   +X_C = x6, +Y_C = y6 (Drake camera convention: X right, Y down in the image).
 
   Inertias are those of the solid primitives of each link (mass shared by volume).
+  MOTORS: every actuator has a rotor inertia of 5e-6 kg m^2 behind a 100:1 reduction,
+  a reflected inertia of 0.05 kg m^2 on its joint (an arm of this class has harmonic
+  drives of ratio ~100; the value is typical, not the Viper's datasheet). Without it
+  the wrist's links (izz ~ 1.6e-4 kg m^2) under the station's stiff joint PD
+  (kp = 4000 N m/rad) make the discrete plant's SAP solver fail to converge as soon
+  as the arm comes to rest on a target that is not exactly its initial state.
   Self-collisions between arm links are filtered (drake:collision_filter_group);
   base_link is meant to be welded to the world by the user (drake_vs.scenes.arm.AddViper850).
   Generated once from the DH table; edit the table and the origins together.
@@ -265,6 +271,8 @@
     </joint>
     <actuator name="joint1_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 
@@ -275,6 +283,8 @@
     </joint>
     <actuator name="joint2_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 
@@ -285,6 +295,8 @@
     </joint>
     <actuator name="joint3_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 
@@ -295,6 +307,8 @@
     </joint>
     <actuator name="joint4_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 
@@ -305,6 +319,8 @@
     </joint>
     <actuator name="joint5_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 
@@ -315,6 +331,8 @@
     </joint>
     <actuator name="joint6_motor">
       <mechanicalReduction>1</mechanicalReduction>
+      <drake:rotor_inertia value="5.0e-6"/>
+      <drake:gear_ratio value="100.0"/>
     </actuator>
   </transmission>
 

@@ -367,3 +367,23 @@ def test_direct_joint_law():
     batch = direct_joint_law(np.stack([J_s, J_s]), np.stack([e, e]),
                              np.array([0.7, 1.4]), damping=0.0)
     npt.assert_allclose(batch.joint_velocity[1], 2 * batch.joint_velocity[0], atol=1e-12)
+
+
+def test_blocked_joints_are_near_a_limit_and_clipped_into_it():
+    from drake_vs.control.joint_limits import blocked_joints
+
+    q_lower, q_upper = np.full(4, -1.0), np.array([1.0, 1.0, 1.0, np.inf])
+    q = np.array([0.995, -0.995, 0.5, 1e9])
+    lower, upper = np.full(4, -0.1), np.full(4, 0.1)
+    # Joint 0 into its upper limit, joint 1 into its lower one, both within 0.01:
+    # blocked. Joint 2 is clipped but far from its limits; joint 3 has none.
+    requested = np.array([0.3, -0.3, 0.3, 0.3])
+    np.testing.assert_array_equal(
+        blocked_joints(q, q_lower, q_upper, requested, lower, upper, 0.01), [0, 1])
+    # Moving away from the limits, or within the bounds: none.
+    np.testing.assert_array_equal(
+        blocked_joints(q, q_lower, q_upper, -requested, lower, upper, 0.01), [])
+    np.testing.assert_array_equal(
+        blocked_joints(q, q_lower, q_upper, np.full(4, 0.05), lower, upper, 0.01), [])
+    np.testing.assert_array_equal(
+        blocked_joints(q, q_lower, q_upper, np.full(4, np.nan), lower, upper, 0.01), [])

@@ -17,7 +17,7 @@ from drake_vs.scenes.arm import (
     VIPER850_POSITION_UPPER,
     VIPER850_Q_READY,
 )
-from drake_vs.scenes.arm_station import AddArmStation
+from drake_vs.scenes.arm_station import POSITION_LIMIT_MARGIN, AddArmStation
 from drake_vs.scenes.camera_ik import solve_camera_ik
 from fixtures_paths import DIAGRAMS
 
@@ -68,7 +68,7 @@ def test_disks_leaving_the_view_stop_the_arm():
     assert np.all(np.isfinite(trace.data))
 
 
-def test_goal_beyond_a_joint_limit_stops_at_the_limit():
+def test_goal_beyond_a_joint_limit_ends_the_run_with_joint_limit():
     # The same start with q6 one turn lower (−325°) and a goal 10° further round
     # the optical axis: reaching it would take q6 to −370°, past the −360° limit.
     scenario = _scenario(max_steps=150)
@@ -85,9 +85,19 @@ def test_goal_beyond_a_joint_limit_stops_at_the_limit():
     np.testing.assert_array_equal(summary["q_desired"], taught.q_desired)
     q_trace = trace[Q]
     assert all(_within_limits(row) for row in q_trace)
-    # The arm went to the limit (and stopped there) rather than stopping early.
-    assert math.degrees(q_trace[:, 5].min()) < -359.9
-    assert summary["status"] == "max_steps"
+    # The arm went to the limit, less the command's margin, and stopped there
+    # rather than stopping early; the run says so once ‖e‖ has stalled for the
+    # JointLimitStop window, long before max_steps.
+    lower = VIPER850_POSITION_LOWER[5] + POSITION_LIMIT_MARGIN
+    assert abs(q_trace[-1, 5] - lower) < math.radians(0.05)
+    assert q_trace[:, 5].min() >= lower - 1e-12
+    assert summary["status"] == "joint_limit", summary
+    assert summary["message"].startswith("q6 held at its limit")
+    assert summary["steps"] < 100
+    e = trace["e_norm"]
+    window = scenario.joint_limit.window_steps
+    assert e[-1] > (1 - scenario.joint_limit.min_decrease) * e[-1 - window]
+    assert trace["limited_joint"][-1] == 6 and trace["command_scale"][-1] < 1
     assert np.all(np.isfinite(trace.data))
 
 

@@ -88,13 +88,16 @@ def test_hybrid_25d_from_the_homography_reaches_the_pose(intrinsics_error):
 # The shipped arm YAMLs of these schemes, as they are (the dynamic arm), against
 # what they gave before the scheme configs (measured: arm_pbvs_cto 300 steps,
 # ‖e‖ 5.4e-4, 1.44 mm / 0.051°, PnP's toggling keeping it from converging;
-# arm_hybrid_25d converged in 169 steps, 0.0035 mm / 0.0020°).
+# arm_hybrid_25d converged in 169 steps, 0.0035 mm / 0.0020°), and since the
+# motors' reflected inertia (0.05 kg·m² a joint) slowed the dynamic arm: 300
+# steps, ‖e‖ 6.3e-4, 1.44 mm / 0.052°; converged in 189 steps, 0.0043 mm /
+# 0.0017°.
 SHIPPED = {
     "arm_pbvs_cto.yaml": dict(
         scheme="pbvs_cto", status="max_steps", steps=(300, 300), final_error=3e-3,
         pose_mm=3.0, pose_deg=0.2),
     "arm_hybrid_25d.yaml": dict(
-        scheme="hybrid_25d_homography", status="converged", steps=(167, 171),
+        scheme="hybrid_25d_homography", status="converged", steps=(187, 191),
         final_error=1e-6, pose_mm=0.1, pose_deg=0.05),
 }
 

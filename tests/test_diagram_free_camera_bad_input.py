@@ -396,22 +396,47 @@ def test_large_rotation_with_desired_interaction_loses_features():
     _check_features_lost_run(scenario)
 
 
-def test_rot180_current_ends_cleanly_without_inducing_rotation():
+def test_rot180_current_retreats_along_the_optical_axis_until_diverged():
+    # Handbook of Robotics ch. 34 (34.2.3, Fig. 34.5): a pure 180° turn about the
+    # optical axis is the classical failure of IBVS on points. The points sit at
+    # s = −(Z*/Z) s*, so e = s − s* = (1 + Z/Z*) s lies in the range of L_e's v_z
+    # column (s/Z) alone: with L̂ = L_e, v = −λ L̂⁺e is a pure translation along
+    # the optical axis, v_z = −λ Z (Z + Z*)/Z*, and never a rotation (the ω_z column
+    # (y, −x) is orthogonal to e). The camera retreats, ever faster (Ż ≈ λZ²/Z*,
+    # an infinite depth in finite time), and e never vanishes, so the run neither
+    # converges nor reaches max_steps: it deterministically ends "diverged" at the
+    # first sample deeper than divergence_depth_ratio × Z* (20 × 0.75 m), after
+    # Z_{k+1} = Z_k − v_z,k T, the free camera's exact step (36 samples).
     scenario = load_scenario(filename=ROT180_CURRENT)
+    assert scenario.scheme == sc.IbvsPoints(interaction="current")
+    gain, period = scenario.gain, scenario.period
+    Z_star = float(scenario.X_CO_desired.translation[2])
+    assert Z_star == float(scenario.X_CO_initial.translation[2])
+    depths = [Z_star]
+    while depths[-1] <= scenario.divergence_depth_ratio * Z_star:
+        depths.append(depths[-1] + period * gain * depths[-1] * (depths[-1] + Z_star)
+                      / Z_star)
     result = simulate(scenario)
     trace, summary = result.trace, result.summary
-    assert summary["status"] in ("diverged", "max_steps")
-    assert not np.any(np.isnan(trace.data))
-    assert len(trace) >= 2
-    tu = trace[["X_CO_tux", "X_CO_tuy", "X_CO_tuz"]][:-1]
-    # θu near π may flip sign: compare magnitudes. No rotation is induced: the target
-    # stays rotated by π about the optical axis.
-    np.testing.assert_allclose(np.linalg.norm(tu, axis=1), math.pi, rtol=0, atol=1e-6)
-    np.testing.assert_allclose(np.abs(tu[:, 2]), math.pi, rtol=0, atol=1e-6)
-    # Nor any angular velocity command.
-    np.testing.assert_allclose(trace[["wx", "wy", "wz"]], 0.0, atol=1e-6)
-    if summary["status"] == "diverged":
-        # The camera retreats along the optical axis (Fig. 34.5).
-        Z = trace[trace.columns_with_prefix("Z")]
-        assert Z[-1].max() > scenario.divergence_depth_ratio * 0.75
-        assert np.all(np.diff(trace["X_CO_z"]) > 0)
+    assert summary["status"] == "diverged"
+    assert summary["steps"] == len(trace) == len(depths) == 36
+    assert np.all(np.isfinite(trace.data))  # It ends cleanly.
+    # The target's depth follows the recursion, the same for all four points, and
+    # the camera stays on the axis: it only retreats.
+    Z = trace["X_CO_z"]
+    np.testing.assert_allclose(Z, depths, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(trace[trace.columns_with_prefix("Z")], np.tile(
+        Z[:, None], 4), rtol=1e-9, atol=0)
+    np.testing.assert_allclose(summary["max_depth"], Z[-1], rtol=1e-9, atol=0)
+    np.testing.assert_allclose(trace[["X_CO_x", "X_CO_y"]], 0.0, rtol=0, atol=1e-9)
+    # The twist is v_z = −λ Z (Z + Z*)/Z* alone.
+    vz = trace["vz"]
+    np.testing.assert_allclose(vz, -gain * Z * (Z + Z_star) / Z_star, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(trace[["vx", "vy"]] / vz[:, None], 0.0, rtol=0,
+                               atol=1e-9)
+    np.testing.assert_allclose(trace[["wx", "wy", "wz"]], 0.0, rtol=0, atol=1e-9)
+    # No rotation is induced: the target stays turned by π about the optical axis
+    # (θu at π has either sign: compare magnitudes).
+    tu = trace[["X_CO_tux", "X_CO_tuy", "X_CO_tuz"]]
+    np.testing.assert_allclose(np.linalg.norm(tu, axis=1), math.pi, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.abs(tu[:, 2]), math.pi, rtol=0, atol=1e-9)

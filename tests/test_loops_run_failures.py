@@ -18,6 +18,8 @@ from pydrake.systems.framework import EventStatus
 from drake_vs.cli import main
 from drake_vs.diagrams import arm_ibvs, free_camera
 from drake_vs.loops import EXIT_CODES, RunStatus
+from drake_vs.scenes.arm import VIPER850_POSITION_UPPER
+from drake_vs.scenes.arm_station import POSITION_LIMIT_MARGIN
 from fixtures_outputs import read_run_outputs
 from fixtures_paths import DIAGRAMS
 
@@ -74,33 +76,79 @@ def test_exit_codes_of_the_statuses():
                                             "local_minimum", "tracking"}
 
 
-def test_the_dynamic_arm_solver_failure_writes_every_output(tmp_path, capsys):
-    # The demo turned 50° further about the optical axis: the dynamic plant's SAP
-    # solver fails at t ≈ 1.42 s. The run still writes its files and says so.
-    scenario = tmp_path / "rot90.yaml"
+def _arm_turned_90(tmp_path, dynamics):
+    """The demo turned 50° further about the optical axis (90° from the goal),
+    on the dynamic or the kinematic arm."""
+    scenario = tmp_path / f"rot90_{dynamics}.yaml"
     demo = arm_ibvs.load_scenario(filename=DIAGRAMS / "arm_ibvs.yaml")
     q = list(demo.q_initial)
     q[5] += math.radians(50.0)
     text = (DIAGRAMS / "arm_ibvs.yaml").read_text()
     old_q = next(line for line in text.splitlines() if line.startswith("q_initial:"))
-    scenario.write_text(text.replace(old_q, f"q_initial: {q}"))
+    text = text.replace(old_q, f"q_initial: {q}").replace(
+        "dynamics: dynamic", f"dynamics: {dynamics}")
+    assert f"dynamics: {dynamics}" in text
+    scenario.write_text(text)
+    return scenario
+
+
+@pytest.mark.parametrize("dynamics", ["dynamic", "kinematic"])
+def test_the_90_degree_start_is_reported_blocked_by_q5(tmp_path, capsys, dynamics):
+    # With L̂ = L_e the camera retreats as it turns (34.2.3): q5 reaches its 120°
+    # limit (less the command's margin) with ‖e‖ ≈ 0.51, and the run says so
+    # once ‖e‖ has stalled for the window. (The dynamic plant used to fail there:
+    # the SAP solver did not converge with the arm nearly at rest under its PD
+    # targets; the motors' reflected inertia in the model fixed that.)
+    scenario = _arm_turned_90(tmp_path, dynamics)
+    out = tmp_path / "out"
+    assert main(["run", str(scenario), "--out", str(out)]) == 0
+    summary = read_run_outputs(out)
+    assert summary["status"] == "joint_limit", summary
+    assert summary["message"].startswith("q5 held at its limit"), summary["message"]
+    assert 15 < summary["steps"] < 40  # Not the 300 of max_steps.
+    assert 0.45 < summary["final_error"] < 0.55
+    q5_upper = VIPER850_POSITION_UPPER[4] - POSITION_LIMIT_MARGIN
+    assert abs(summary["q_final"][4] - q5_upper) < math.radians(1.0)
+    rows = (out / "trace.csv").read_text().splitlines()
+    assert len(rows) == summary["steps"] + 1  # The header and the samples.
+    assert "joint_limit" in capsys.readouterr().out
+
+
+def _failing(simulate, t_stop):
+    """``simulate`` with the test's forced failure added to its simulator hook."""
+    def failing(scenario, *, built=None, simulator_hook=None, **kwargs):
+        def hook(simulator):
+            simulator_hook(simulator)
+            _stop_after(t_stop, "fail")(simulator)
+        return simulate(scenario, built=built, simulator_hook=hook, **kwargs)
+    return failing
+
+
+@pytest.mark.parametrize("module, scenario", [
+    (arm_ibvs, DIAGRAMS / "arm_ibvs.yaml"),
+    (free_camera, DIAGRAMS / "free_camera_tutorial.yaml")])
+def test_a_simulation_failure_writes_every_output(tmp_path, capsys, monkeypatch, module,
+                                                  scenario):
+    monkeypatch.setattr(module, "simulate", _failing(module.simulate, 0.5))
     out = tmp_path / "out"
     assert main(["run", str(scenario), "--out", str(out)]) == 3
     summary = read_run_outputs(out)
     assert summary["status"] == "simulation_failed"
-    assert "SAP solver failed to converge" in summary["message"]
-    assert 30 < summary["steps"] < 60
+    assert "forced failure for the test" in summary["message"]
+    period = module.load_scenario(filename=scenario).period
+    assert summary["steps"] == math.floor(0.5 / period + 1e-9) + 1
     rows = (out / "trace.csv").read_text().splitlines()
-    assert len(rows) == summary["steps"] + 1  # The header and the samples.
-    assert "simulation_failed" in capsys.readouterr().out
+    assert len(rows) == summary["steps"] + 1
+    printed = capsys.readouterr().out
+    assert "simulation_failed" in printed and "forced failure for the test" in printed
 
 
 def test_sigterm_interrupts_a_run_and_its_outputs_are_written(tmp_path):
     scenario = tmp_path / "long.yaml"
     text = (DIAGRAMS / "free_camera_tutorial.yaml").read_text()
-    text = text.replace("max_steps: 1000", "max_steps: 100000000").replace(
+    text = text.replace("max_steps: 1000", "max_steps: 1000000").replace(
         "stop_error: 1.0e-6", "stop_error: 0.0")
-    assert "max_steps: 100000000" in text and "stop_error: 0.0" in text
+    assert "max_steps: 1000000" in text and "stop_error: 0.0" in text
     scenario.write_text(text)
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "drake_vs", "run", str(scenario),
@@ -117,3 +165,23 @@ def test_sigterm_interrupts_a_run_and_its_outputs_are_written(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and summary["steps"] > 10
     assert (out / "plots.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("where", ["scenario", "flag"])
+def test_the_wall_clock_limit_ends_a_run_and_its_outputs_are_written(tmp_path, where):
+    text = (DIAGRAMS / "free_camera_tutorial.yaml").read_text()
+    text = text.replace("max_steps: 1000", "max_steps: 1000000").replace(
+        "stop_error: 1.0e-6", "stop_error: 0.0")
+    flags = ["--max-wall-s", "1.5"] if where == "flag" else []
+    if where == "scenario":
+        text += "max_wall_s: 1.5\n"
+    scenario = tmp_path / "long.yaml"
+    scenario.write_text(text)
+    out = tmp_path / "out"
+    start = time.monotonic()
+    assert main(["run", str(scenario), "--out", str(out), *flags]) == 0
+    assert time.monotonic() - start < 60  # Not the 10⁶ steps.
+    summary = read_run_outputs(out)
+    assert summary["status"] == "max_wall_time"
+    assert summary["message"] == "the wall-clock limit max_wall_s = 1.5 s"
+    assert 10 < summary["steps"] < 1000000

@@ -44,7 +44,7 @@ def test_every_column_of_a_run_against_independent_values(tutorial):
     scenario, built, result = tutorial
     trace = result.trace
     n = len(trace)
-    assert n == 40 and trace.columns == trace_columns(8, 4)
+    assert n == 40 and trace.columns == trace_columns(8, 4, optional=("command_scale",))
     np.testing.assert_array_equal(trace["k"], np.arange(n))
     np.testing.assert_allclose(trace["t"], np.arange(n) * scenario.period, atol=1e-12)
     # X_CO: the pose columns rebuild a pose whose projection of the model gives
@@ -73,6 +73,7 @@ def test_every_column_of_a_run_against_independent_values(tutorial):
     assert np.all(np.isfinite(trace["condition_number"]))
     assert np.all(trace["condition_number"] >= 1.0)
     assert np.abs(trace[TWIST]).max() > 0
+    np.testing.assert_array_equal(trace["command_scale"], 1.0)  # No speed limits.
 
 
 def test_a_law_without_interaction_matrix_records_nan_conditioning():

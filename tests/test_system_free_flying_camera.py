@@ -44,7 +44,8 @@ def test_camera_ports():
     assert camera.GetOutputPort("X_WC").get_data_type() == PortDataType.kAbstractValued
     assert sorted(camera.get_output_port(i).get_name()
                   for i in range(camera.num_output_ports())) == [
-        "X_WC", "applied_camera_twist"]
+        "X_WC", "applied_camera_twist", "command_scale"]
+    assert camera.GetOutputPort("command_scale").size() == 1
     context = _camera_context(camera, np.zeros(6))
     assert isinstance(camera.GetOutputPort("X_WC").Eval(context), RigidTransform)
 
@@ -148,6 +149,7 @@ def test_camera_non_finite_command_gives_zero_twist(bad):
     context = _camera_context(camera, bad)
     applied = camera.GetOutputPort("applied_camera_twist").Eval(context)
     npt.assert_array_equal(applied, np.zeros(6))
+    assert camera.GetOutputPort("command_scale").Eval(context)[0] == 0.0  # Rejected.
     simulator = Simulator(camera, context)
     simulator.AdvanceTo(5.5 * PERIOD)
     X = _X_WC(camera, context)
@@ -160,6 +162,16 @@ def test_camera_applied_twist_unchanged_without_limits():
     context = _camera_context(camera, TWIST * 100.0)
     npt.assert_allclose(camera.GetOutputPort("applied_camera_twist").Eval(context),
                         TWIST * 100.0, rtol=0, atol=0)
+    assert camera.GetOutputPort("command_scale").Eval(context)[0] == 1.0
+
+
+def test_camera_rejects_a_twist_whose_norm_overflows():
+    # Each entry finite, ‖v‖² not: the camera cannot apply it, and says so.
+    camera = FreeFlyingCamera(period=PERIOD, X_WC_initial=X_WC0)
+    context = _camera_context(camera, np.full(6, 7e284))
+    npt.assert_array_equal(
+        camera.GetOutputPort("applied_camera_twist").Eval(context), np.zeros(6))
+    assert camera.GetOutputPort("command_scale").Eval(context)[0] == 0.0
 
 
 @pytest.mark.parametrize("command, max_v, max_w, active", [
@@ -183,6 +195,8 @@ def test_camera_speed_limits_scale_uniformly(command, max_v, max_w, active):
     alpha = (applied @ command) / (command @ command)
     assert 0.0 < alpha < 1.0
     npt.assert_allclose(applied, alpha * command, rtol=0, atol=1e-14)
+    npt.assert_allclose(camera.GetOutputPort("command_scale").Eval(context)[0], alpha,
+                        rtol=1e-12)
     # And the camera moves with the applied twist.
     Simulator(camera, context).AdvanceTo(3 * PERIOD)
     npt.assert_allclose(_X_WC(camera, context),

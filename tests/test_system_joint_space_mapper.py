@@ -244,6 +244,59 @@ def test_joint_limit_task_on_a_redundant_arm_keeps_the_twist():
     npt.assert_allclose(qdot - qdot_min, n * (n @ (qdot - qdot_min)), atol=1e-12)
 
 
+def _scale_and_limited(mapper, q, v_c):
+    context = mapper.CreateDefaultContext()
+    mapper.GetInputPort("position").FixValue(context, q)
+    mapper.GetInputPort("camera_twist").FixValue(context, v_c)
+    return (mapper.GetOutputPort("command_scale").Eval(context)[0],
+            mapper.GetOutputPort("limited_joint").Eval(context)[0])
+
+
+@pytest.mark.parametrize("offset_deg, sign, scale_below_one, limited", [
+    (0.3, 1.0, True, 3),     # Within 1° of the limit, moving into it: blocked.
+    (0.3, -1.0, False, 0),   # Within 1°, moving away: not clipped.
+    (2.0, 1.0, True, 0),     # Clipped by the approach bound, but 2° away.
+])
+def test_command_scale_and_limited_joint(offset_deg, sign, scale_below_one, limited):
+    upper, tau = 1.0, 0.1
+    limits = [(-2.5, 2.5)] * 2 + [(-upper, upper)] + [(-2.5, 2.5)] * 3
+    plant, arm, camera, joints = _six_dof(position_limits=limits)
+    q = Q6.copy()
+    q[2] = upper - np.radians(offset_deg)
+    qdot_wanted = np.array([0.01, -0.02, sign * 1.0, 0.02, 0.01, -0.01])
+    J = _reference_jacobian(plant, arm, camera, joints, q)
+    mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
+                              velocity_lower_limits=np.full(6, -np.inf),
+                              velocity_upper_limits=np.full(6, np.inf),
+                              position_limit_time_constant=tau)
+    scale, joint = _scale_and_limited(mapper, q, J @ qdot_wanted)
+    # Joint 3's bound (distance to its limit)/τ is the only one that binds.
+    expected = min(1.0, (upper - q[2]) / tau / qdot_wanted[2]) if sign > 0 else 1.0
+    assert (expected < 1.0) == scale_below_one
+    assert scale == pytest.approx(expected, rel=1e-9)
+    assert joint == limited
+    qdot, _ = _evaluate(mapper, q, camera_twist=J @ qdot_wanted)
+    npt.assert_allclose(qdot, expected * qdot_wanted, atol=1e-9)
+
+
+def test_explicit_position_limits_override_the_plant_s():
+    plant, arm, camera, joints = _six_dof(position_limits=[(-2.5, 2.5)] * 6)
+    q = Q6.copy()
+    upper = np.full(6, 2.5)
+    upper[2] = q[2]  # Joint 3 at the given limit: no motion into it at all.
+    mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
+                              position_upper_limits=upper,
+                              position_lower_limits=np.full(6, -2.5))
+    J = _reference_jacobian(plant, arm, camera, joints, q)
+    scale, joint = _scale_and_limited(mapper, q, J @ np.array([0, 0, 0.5, 0, 0, 0.0]))
+    assert scale == 0.0 and joint == 3
+    scale, joint = _scale_and_limited(mapper, q, J @ np.array([0, 0, -0.5, 0, 0, 0.0]))
+    assert scale == pytest.approx(1.0, abs=1e-12) and joint == 0
+    with pytest.raises(ValueError, match="^position_lower_limits, position_upper_limits"):
+        JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
+                         position_upper_limits=np.full(5, 1.0))
+
+
 def test_non_finite_inputs_give_zero_output():
     plant, arm, camera, joints = _six_dof()
     mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
@@ -252,6 +305,7 @@ def test_non_finite_inputs_give_zero_output():
     assert np.array_equal(qdot, np.zeros(6)) and sigma > 0.0
     qdot, sigma = _evaluate(mapper, np.full(6, np.nan), camera_twist=np.ones(6))
     assert np.array_equal(qdot, np.zeros(6)) and sigma == 0.0
+    assert _scale_and_limited(mapper, np.full(6, np.nan), np.ones(6)) == (0.0, 0.0)
 
 
 def test_direct_mode():
@@ -316,6 +370,8 @@ def test_set_gain_in_a_larger_diagram():
     (dict(position_limit_time_constant=0.0), "position_limit_time_constant"),
     (dict(position_limit_time_constant=np.inf), "position_limit_time_constant"),
     (dict(mode="sideways"), "mode"),
+    (dict(near_limit_angle=-0.1), "near_limit_angle"),
+    (dict(near_limit_angle=np.nan), "near_limit_angle"),
     (dict(mode="direct", num_features=0, gain=1.0), "num_features"),
     (dict(mode="direct", num_features=6.0, gain=1.0), "num_features"),
     (dict(mode="direct", num_features=6, gain=0.0), "gain"),

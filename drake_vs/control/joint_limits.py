@@ -43,3 +43,24 @@ def position_limited_velocity_bounds(q, q_lower, q_upper, v_lower, v_upper,
     upper = np.minimum(np.asarray(v_upper, float), np.maximum(to_upper, 0.0))
     lower = np.maximum(np.asarray(v_lower, float), np.minimum(to_lower, 0.0))
     return lower, upper
+
+
+def blocked_joints(q, q_lower, q_upper, requested, lower, upper, margin):
+    """The joints held at a position limit: within ``margin`` of it, with a
+    requested q̇ into it beyond its bound (``position_limited_velocity_bounds``).
+
+    Args:
+        q: (n,) joint positions; q_lower, q_upper: (n,) their limits.
+        requested: (n,) the q̇ the task asks for.
+        lower, upper: (n,) the bounds on q̇.
+        margin: how close [rad] to a limit counts.
+
+    Returns:
+        The indices of those joints, ascending (a non-finite request blocks none).
+    """
+    q = np.asarray(q, dtype=float)
+    requested = np.asarray(requested, dtype=float)
+    with np.errstate(invalid="ignore"):  # inf − inf for an unbounded joint.
+        into_upper = (requested > upper) & (np.asarray(q_upper, float) - q <= margin)
+        into_lower = (requested < lower) & (q - np.asarray(q_lower, float) <= margin)
+    return np.flatnonzero(into_upper | into_lower)

@@ -60,6 +60,10 @@ class EssentialResult(typing.NamedTuple):
             rays under the best pure rotation; 0 when not computed.
         inliers: how many points recoverPose puts in front of both cameras.
         status: an EstimationStatus.
+        candidates: for n = 5 and AMBIGUOUS, every (R_CdC, p_CdC_direction)
+            that puts all five points in front of both cameras, the returned
+            one first; empty otherwise (the planar case lists none: the
+            homography's decomposition gives its two poses).
     """
 
     E: np.ndarray
@@ -68,6 +72,7 @@ class EssentialResult(typing.NamedTuple):
     parallax: float
     inliers: int
     status: EstimationStatus
+    candidates: tuple = ()
 
 
 def best_rotation(s, s_star):
@@ -187,5 +192,8 @@ def estimate_essential(s, s_star, *, min_parallax=DEFAULT_MIN_PARALLAX,
     t = t / np.linalg.norm(t)
     ambiguous = planar or minimal_tie
     status = EstimationStatus.AMBIGUOUS if ambiguous else EstimationStatus.OK
+    candidates = tuple(
+        (R.T, -R.T @ (u / np.linalg.norm(u))) for neg, _, R, u in solutions
+        if -neg == n) if minimal_tie else ()
     return EssentialResult(skew(t) @ R_CCd, R_CCd.T, -R_CCd.T @ t, parallax,
-                           inliers, status)
+                           inliers, status, candidates)

@@ -23,12 +23,8 @@ from drake_vs.loops.runner import (
     summarize_run,
     trace_columns,
 )
-from drake_vs.loops.scenario import (
-    ServoSettings,
-    check_points_visible,
-    depth_limit,
-    load_scenario_file,
-)
+from drake_vs.loops.scenario import ServoSettings, load_scenario_file
+from drake_vs.loops.scene_checks import check_points_visible, depth_limit
 from drake_vs.loops.schemes import add_scheme, add_servo_law
 from drake_vs.loops.sensors import AddDiskCamera, AddPointSensor
 from drake_vs.loops.status import EXIT_CODES, RunStatus

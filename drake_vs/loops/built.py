@@ -7,6 +7,7 @@ from pydrake.systems.framework import Diagram
 
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.loops.ports import Goal
+from drake_vs.loops.stall import JointLimitStop
 
 __all__ = ["BuiltLoop"]
 
@@ -25,6 +26,8 @@ class BuiltLoop:
         depth_limit: the depth [m] above which a run counts as ``diverged``.
         title: a one-line name for plots (scheme, options).
         view: (camera_in_world, target_in_world) for the Meshcat viewer, or None.
+        joint_limit: the JointLimitStop of an arm's loop (its ``limited_joint``
+            output), or None.
     """
 
     diagram: Diagram
@@ -35,3 +38,4 @@ class BuiltLoop:
     depth_limit: float
     title: str
     view: tuple = None
+    joint_limit: JointLimitStop | None = None

@@ -21,13 +21,16 @@ def AddServoScheme(builder, *, settings, goal, measurements, camera_twist_input=
     return scheme, law
 
 
-def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, extra=None):
+def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, command_scale,
+                      extra=None):
     """Exports the outputs the runner and reports read, under the same names for
     every loop: ``camera_twist``, ``status``, ``error`` (the law's, sampled),
     ``features``, ``desired_features``, ``condition_number`` (where the law has
     an L̂), the scheme's extra outputs, ``X_CO`` (the true target pose, for the
     trace), ``X_WC``, ``image_points``, ``depths``, ``visibility`` (the sensor's),
-    and ``extra`` (name → port)."""
+    ``command_scale`` (the robot's: the fraction of the law's command it
+    executed, 1 as commanded, below 1 clipped, 0 rejected or blocked) and
+    ``extra`` (name → port)."""
     for name in ("camera_twist", "status", "error"):
         builder.ExportOutput(law.GetOutputPort(name), name)
     builder.ExportOutput(scheme.features, "features")
@@ -36,7 +39,8 @@ def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, extra=N
         builder.ExportOutput(scheme.condition_number, "condition_number")
     ports = dict(scheme.extra_outputs)
     ports.update(X_CO=X_CO, X_WC=X_WC, image_points=measurements.features,
-                 depths=measurements.depths, visibility=measurements.visibility)
+                 depths=measurements.depths, visibility=measurements.visibility,
+                 command_scale=command_scale)
     ports.update(extra or {})
     for name, port in ports.items():
         builder.ExportOutput(port, name)

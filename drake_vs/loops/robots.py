@@ -5,6 +5,7 @@ arm station carrying the camera, through the camera twist (34.35) or the direct
 joint-space law on e and L̂ (34.38).
 """
 
+import numpy as np
 from pydrake.systems.primitives import ZeroOrderHold
 
 from drake_vs.systems import FreeFlyingCamera, JointSpaceMapper
@@ -25,7 +26,7 @@ def AddFreeCamera(builder, *, period, X_WC_initial, max_linear_speed, max_angula
 
 def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
                     gain=None, damping=0.0, singular_threshold=0.0,
-                    position_limit_time_constant=0.1):
+                    position_limit_time_constant=0.1, near_limit_angle=np.radians(1.0)):
     """Adds a JointSpaceMapper driving ``station`` (an ArmStation) from the law
     and returns it.
 
@@ -35,7 +36,9 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
     twist is then only recorded. Either way the mapper sees q sampled at the
     control ticks (the command changes only there too), so q̇ is computed once per
     period and held, as a robot controller receiving joint velocities at the
-    camera rate would hold it.
+    camera rate would hold it. The mapper keeps q inside the station's position
+    limits (a margin inside the hard ones) and reports on ``limited_joint`` a
+    clipped joint within ``near_limit_angle`` [rad] of one.
 
     Args:
         scheme: the SchemePorts; law: the system with ``camera_twist``, ``error``.
@@ -52,7 +55,9 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         model_instance=station.arm, damping=damping,
         singular_threshold=singular_threshold,
         position_limit_time_constant=position_limit_time_constant,
-        mode=joint_law, num_features=k if direct else None,
+        position_lower_limits=station.position_lower_limits,
+        position_upper_limits=station.position_upper_limits,
+        near_limit_angle=near_limit_angle, mode=joint_law, num_features=k if direct else None,
         gain=gain if direct else None))
     sampled_q = builder.AddNamedSystem("sampled_position", ZeroOrderHold(
         period, station.plant.num_positions(station.arm)))

@@ -6,11 +6,14 @@ Every loop built by ``drake_vs.loops`` exports the same outputs (``camera_twist`
 """
 
 import dataclasses
+import math
+import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_vs.control.status import ServoStatus
+from drake_vs.loops.stall import error_stalled
 from drake_vs.loops.status import RunStatus
 from drake_vs.reporting.trace import Trace
 from drake_vs.spatial import theta_u_from_rotation
@@ -30,8 +33,11 @@ __all__ = [
 RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
                   "image_points", "depths")
 
-# Scalar outputs recorded when a diagram exports them (one column each).
-OPTIONAL_RECORDED = ("active_law",)
+# Scalar outputs recorded when a diagram exports them (one column each): the
+# switching scheme's active law, the robot's ``command_scale`` (1 as commanded,
+# below 1 clipped, 0 not executed), an arm's ``limited_joint`` (1 + the joint
+# held at a limit, 0 none).
+OPTIONAL_RECORDED = ("active_law", "command_scale", "limited_joint")
 
 
 @dataclasses.dataclass
@@ -56,7 +62,7 @@ def trace_columns(num_features, num_points, num_positions=0, optional=()):
     """The trace's columns: ViSP's row layout, then status, conditioning (NaN for
     a law without an L̂), the target points in pixels (u_i, v_i), their depths,
     the RMS pixel error, for an arm its joint positions q1 … qn, and the optional
-    scalars present (the switching scheme's ``active_law``)."""
+    scalars present (OPTIONAL_RECORDED)."""
     return (
         ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
          "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
@@ -77,7 +83,8 @@ def pixel_error_rms(pixels, desired_pixels):
 
 
 def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_pixels,
-                   stop_when_lost=True, simulator_hook=None):
+                   stop_when_lost=True, simulator_hook=None, joint_limit=None,
+                   max_wall_s=math.inf):
     """Advances ``diagram`` one control period at a time and records each sample.
 
     Row k holds the diagram at t_k = k · period: the pose after k periods and the
@@ -86,9 +93,14 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     (read after), applied over the next period, as in the ViSP traces.
 
     Stops when the status is CONVERGED (``converged``) or FEATURES_LOST
-    (``features_lost``), when the twist, pose, features or depths stop being finite
-    or a depth exceeds ``depth_limit`` (``diverged``), or after ``max_steps``
-    samples (``max_steps``). With ``stop_when_lost=False`` a run goes on after
+    (``features_lost``, the message naming the points), when the twist, pose,
+    features or depths stop being finite, the twist is too large to execute or a
+    depth exceeds ``depth_limit`` (``diverged``, the message saying which), when
+    a diagram with a ``limited_joint`` output reports a joint held at its limit
+    while ‖e‖ stalls over ``joint_limit``'s window (a JointLimitStop:
+    ``joint_limit``), after ``max_wall_s`` seconds of wall-clock time
+    (``max_wall_time``) or after ``max_steps`` samples (``max_steps``). With
+    ``stop_when_lost=False`` a run goes on after
     FEATURES_LOST (its outcome is then ``features_lost`` if the last sample had
     lost them), to show what the loop does without features. Whatever stops it
     — the simulator raising (``simulation_failed``, with its message) or a
@@ -110,8 +122,11 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     cond_port = (diagram.GetOutputPort("condition_number")
                  if diagram.HasOutputPort("condition_number") else None)
     q_port = diagram.GetOutputPort("q") if diagram.HasOutputPort("q") else None
+    visibility = (diagram.GetOutputPort("visibility")
+                  if diagram.HasOutputPort("visibility") else None)
     optional = [name for name in OPTIONAL_RECORDED if diagram.HasOutputPort(name)]
     optional_ports = [diagram.GetOutputPort(name) for name in optional]
+    limited = optional.index("limited_joint") if "limited_joint" in optional else None
     k_s = port["features"].size()
     n = port["depths"].size()
     n_q = q_port.size() if q_port else 0
@@ -121,6 +136,7 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o])
     raw = np.empty((min(max_steps, 256), cols[-1]))
     status, message, recorded = RunStatus.MAX_STEPS, None, 0
+    deadline = time.monotonic() + max_wall_s
     try:
         if simulator_hook is not None:
             simulator_hook(simulator)
@@ -136,7 +152,7 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
             # again.
             row[0] = context.get_time()
             row[cols[3]:cols[4]] = port["X_CO"].Eval(context).GetAsMatrix34().ravel()
-            row[cols[4]:cols[5]] = port["features"].Eval(context)
+            row[cols[4]:cols[5]] = s = port["features"].Eval(context)
             row[cols[6]] = cond_port.Eval(context)[0] if cond_port else np.nan
             row[cols[7]:cols[8]] = port["image_points"].Eval(context)
             row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
@@ -145,10 +161,12 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
             simulator.AdvancePendingEvents()  # The controller samples at t_k.
             e = port["error"].Eval(context)
             code = port["status"].Eval(context)[0]
-            row[cols[1]:cols[2]] = port["camera_twist"].Eval(context)
+            row[cols[1]:cols[2]] = v = port["camera_twist"].Eval(context)
             for j, optional_port in enumerate(optional_ports):  # After the update.
                 row[cols[10] + j] = optional_port.Eval(context)[0]
-            row[cols[2]] = np.sqrt(e @ e)
+            # ‖e‖ is unknown, not 0, where a feature was not measured (the law
+            # zeroes those entries of its error).
+            row[cols[2]] = np.sqrt(e @ e) if np.all(np.isfinite(s)) else np.nan
             row[cols[5]] = code
             recorded = k + 1
             if code == ServoStatus.CONVERGED:
@@ -156,13 +174,29 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
                 break
             if code == ServoStatus.FEATURES_LOST:
                 status = RunStatus.FEATURES_LOST
+                message = _lost_message(row[0], s, visibility.Eval(context)
+                                        if visibility else None)
                 if stop_when_lost:
                     break
                 continue
-            status = RunStatus.MAX_STEPS
-            # cond(L̂) = inf only says that L̂ lost rank (a status): not checked.
-            if not np.all(np.isfinite(row[:cols[6]])) or Z.max() > depth_limit:
+            status, message = RunStatus.MAX_STEPS, None
+            message = _divergence(row[:cols[6]], v, Z, depth_limit)
+            if message is not None:
                 status = RunStatus.DIVERGED
+                break
+            if limited is not None and joint_limit is not None:
+                joint = int(row[cols[10] + limited])
+                if joint and error_stalled(raw[:recorded, cols[2]],
+                                           joint_limit.window_steps,
+                                           joint_limit.min_decrease):
+                    status = RunStatus.JOINT_LIMIT
+                    message = (f"q{joint} held at its limit from t = {row[0]:.3f} s: "
+                               f"‖e‖ fell by less than {joint_limit.min_decrease:.0%} "
+                               f"over {joint_limit.window_steps} steps")
+                    break
+            if time.monotonic() > deadline:
+                status = RunStatus.MAX_WALL_TIME
+                message = f"the wall-clock limit max_wall_s = {max_wall_s:g} s"
                 break
     except KeyboardInterrupt:
         status, message = RunStatus.INTERRUPTED, "interrupted (Ctrl-C or SIGTERM)"
@@ -183,14 +217,42 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     return ServoRun(Trace.FromArray(columns, data), status, message)
 
 
+def _lost_message(t, s, visible):
+    """Which points a FEATURES_LOST sample lost."""
+    lost = [] if visible is None else np.flatnonzero(~(visible >= 0.5)).tolist()
+    not_finite = np.flatnonzero(~np.isfinite(s)).tolist()
+    parts = ([f"target points {lost} not visible"] if lost else []) + (
+        [f"features {not_finite} not finite"] if not_finite else [])
+    return f"features lost at t = {t:.3f} s: {'; '.join(parts) or 'lost'}"
+
+
+def _divergence(recorded, v, Z, depth_limit):
+    """Why a sample counts as ``diverged`` (None if it does not): a recorded value
+    not finite, a twist whose norm overflows (the robot cannot execute it), a
+    depth beyond ``depth_limit``."""
+    # cond(L̂) = inf only says that L̂ lost rank (a status): not in ``recorded``.
+    if not np.all(np.isfinite(recorded)):
+        return "a recorded value (twist, pose, feature) is not finite"
+    with np.errstate(over="ignore"):
+        squared_norm = float(v @ v)
+    if not math.isfinite(squared_norm):
+        return f"the law's twist is too large to execute (‖v‖ = {math.hypot(*v):.3g})"
+    if Z.max() > depth_limit:
+        return (f"a depth {Z.max():.3g} m exceeds divergence_depth_ratio × the "
+                f"largest initial or desired depth ({depth_limit:.3g} m)")
+    return None
+
+
 def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True):
     """``run_servo_loop`` of a BuiltLoop with its scenario's ``settings``
-    (ServoSettings: period, max_steps): the goal's s* gives the pixel error."""
+    (ServoSettings: period, max_steps, max_wall_s): the goal's s* gives the pixel
+    error, the BuiltLoop's ``joint_limit`` the joint-limit stop."""
     goal_pixels = built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2))
     return run_servo_loop(
         built.diagram, period=settings.period, max_steps=settings.max_steps,
         camera=built.camera, depth_limit=built.depth_limit, desired_pixels=goal_pixels,
-        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook)
+        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook,
+        joint_limit=built.joint_limit, max_wall_s=settings.max_wall_s)
 
 
 def summarize_run(run, settings=None):

@@ -1,23 +1,29 @@
-"""What every closed-loop scenario shares: the servo settings, the scheme config,
-loading from YAML (with the fields that moved named), and the start/goal checks."""
+"""What every closed-loop scenario shares: the servo settings and their bounds,
+the scheme config, and loading from YAML (the raw YAML checked first by
+``yaml_checks``, so that a bad value, a duplicated key or a field that moved is
+refused naming its field)."""
 
 import dataclasses
+import math
 
 import yaml
-from pydrake.common.yaml import yaml_load_data, yaml_load_file, yaml_load_typed
+from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
-from drake_vs.checks import check_integer, check_non_negative, check_positive
-from drake_vs.features.points import project_points
+from drake_vs.checks import check_integer, check_non_negative, check_positive, check_range
 from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
+from drake_vs.loops.yaml_checks import check_unique_keys, check_yaml_types, yaml_error_text
 
-__all__ = [
-    "ServoSettings",
-    "check_points_visible",
-    "depth_limit",
-    "load_scenario_file",
-    "yaml_error_text",
-]
+__all__ = ["MAX_STEPS", "PERIOD_RANGE", "ServoSettings", "load_scenario_file"]
 
+# The bounds of the servo fields, each with why (the scene's: scene_checks).
+# period [s]: from 10 kHz, ten times the fastest vision loops (1 kHz) and the
+# dynamic arm's smallest time_step, to 1 Hz, at which the dynamic arm steps its
+# plant period/time_step ≤ 10⁴ times a frame.
+PERIOD_RANGE = (1e-4, 1.0)
+# At most 10⁶ samples: 2.5–12 min of wall time at the free camera's 150–700 µs a
+# step, a 0.3 GB trace for four points (~40 columns of 8 bytes a row), and 9 h
+# simulated at the arm's 30 Hz; the shipped scenarios converge in < 1000.
+MAX_STEPS = 10**6
 # Fields that used to be top-level and now live in a scheme config.
 _MOVED_TO_SCHEME = {
     "interaction": "scheme: !IbvsPoints {interaction: mean} (or the scheme's own tag)",
@@ -37,11 +43,14 @@ class ServoSettings:
 
     ``scheme`` is a scheme config picked by its YAML tag (``!IbvsPoints``,
     ``!PbvsCto``, ``!Partitioned``, …; see ``drake_vs.loops.scheme_configs``). The
-    law's gain λ and sampling ``period`` [s] are shared by every scheme. A run stops
-    when ‖e‖ < ``stop_error`` (``converged``), after ``max_steps`` samples
-    (``max_steps``), when a feature is lost (``features_lost``) or when a depth
-    exceeds ``divergence_depth_ratio`` × the largest initial or desired depth, or
-    a value stops being finite (``diverged``).
+    law's gain λ and sampling ``period`` [s] are shared by every scheme
+    (``PERIOD_RANGE``; λ·period < 2, beyond which the sampled loop
+    e_{k+1} = (1 − λ·period) e_k diverges). A run stops when ‖e‖ < ``stop_error``
+    (``converged``), after ``max_steps`` samples (``max_steps``, at most
+    ``MAX_STEPS``), when a feature is lost (``features_lost``), when a depth
+    exceeds ``divergence_depth_ratio`` (> 1) × the largest initial or desired
+    depth or a value stops being finite (``diverged``), or when it has run
+    ``max_wall_s`` seconds of wall-clock time (> 0; .inf: no limit).
     """
 
     diagram: str = ""
@@ -51,6 +60,7 @@ class ServoSettings:
     max_steps: int = 1000
     stop_error: float = 1e-6
     divergence_depth_ratio: float = 20.0
+    max_wall_s: float = math.inf
 
     @classmethod
     def Load(cls, *, filename=None, data=None):
@@ -64,91 +74,70 @@ class ServoSettings:
         if self.diagram != diagram_name:
             raise ValueError(f"diagram: expected {diagram_name!r}, got {self.diagram!r}")
         check_positive("gain", self.gain)
-        check_positive("period", self.period)
-        check_positive("divergence_depth_ratio", self.divergence_depth_ratio)
-        check_integer("max_steps", self.max_steps, minimum=1)
+        period = check_range("period", self.period, at_least=PERIOD_RANGE[0],
+                             at_most=PERIOD_RANGE[1], unit=" s")
+        check_range("divergence_depth_ratio", self.divergence_depth_ratio, above=1.0,
+                    why="at ≤ 1 the start itself counts as diverged")
+        check_integer("max_steps", self.max_steps, minimum=1, maximum=MAX_STEPS)
         check_non_negative("stop_error", self.stop_error)
+        check_positive("max_wall_s", self.max_wall_s, allow_inf=True)
         if not isinstance(self.scheme, SCHEME_CONFIGS):
             raise ValueError(f"scheme: expected a scheme config (one of "
                              f"{', '.join(c.__name__ for c in SCHEME_CONFIGS)}), got "
                              f"{self.scheme!r}")
         self.scheme.Validate("scheme")
-
-
-def yaml_error_text(where, error):
-    """One line for a YAML parser's (multi-line) error: where, the line, what."""
-    mark = getattr(error, "problem_mark", None)
-    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-    line = f" line {mark.line + 1}:" if mark is not None else ""
-    return f"{where}:{line} {problem}"
+        gains = {"gain": self.gain} | {f"scheme.{name}": getattr(self.scheme, name)
+                                       for name in getattr(self.scheme, "gain_fields", ())}
+        for name, gain in gains.items():
+            if not gain * period < 2.0:
+                raise ValueError(
+                    f"{name}: must be < 2/period = {2.0 / period:.4g}, got {gain:g}: at "
+                    f"λ·period = {gain * period:.3g} ≥ 2 the sampled loop "
+                    f"e_(k+1) = (1 − λ·period) e_k diverges")
 
 
 def load_scenario_file(schema, *, filename=None, data=None):
     """Loads ``schema`` (a ServoSettings dataclass) from a YAML file or string with
-    ``yaml_load_typed``; a field that moved into the scheme config is refused with
-    where it lives now."""
+    ``yaml_load_typed``, after checking the raw YAML: no key given twice
+    (``check_unique_keys``), no field that moved into the scheme config (refused
+    with where it lives now), no scheme given by its old name, and every value of
+    the type of its field (``check_yaml_types``). Raises a one-line ValueError that
+    starts with the file (or "scenario") and names the field."""
     if (filename is None) == (data is None):
         raise ValueError("give exactly one of filename= or data=")
     where = filename if filename is not None else "scenario"
+    if filename is not None:
+        with open(filename) as f:
+            data = f.read()
     try:
-        raw = (yaml_load_file(str(filename)) if filename is not None
-               else yaml_load_data(data))
+        check_unique_keys(data)
+        raw = yaml_load_data(data)
     except yaml.YAMLError as e:
         raise ValueError(yaml_error_text(where, e)) from None
-    if isinstance(raw, dict):
-        for name, example in _MOVED_TO_SCHEME.items():
-            if name in raw:
-                raise ValueError(f"{where}: field '{name}' now lives in the scheme "
-                                 f"config, e.g. {example}")
-        _check_scheme_entry(where, raw.get("scheme"), raw.get("diagram"))
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+    if not isinstance(raw, dict):
+        raise ValueError(f"{where}: expected a mapping of the scenario's fields, got "
+                         f"{raw!r}")
+    for name, example in _MOVED_TO_SCHEME.items():
+        if name in raw:
+            raise ValueError(f"{where}: field '{name}' now lives in the scheme "
+                             f"config, e.g. {example}")
+    _check_scheme_name(where, raw.get("scheme"), raw.get("diagram"))
     try:
-        if filename is not None:
-            return yaml_load_typed(schema=schema, filename=str(filename))
+        check_yaml_types(raw, schema)
         return yaml_load_typed(schema=schema, data=data)
-    except RuntimeError as e:
+    except (ValueError, RuntimeError) as e:
         raise ValueError(f"{where}: {e}") from None
 
 
-def _check_scheme_entry(where, entry, diagram):
-    """The raw YAML ``scheme:`` entry: a tagged mapping of a known config's fields."""
-    by_name = {config.name: config for config in SCHEME_CONFIGS}
+def _check_scheme_name(where, entry, diagram):
+    """The raw YAML ``scheme:`` entry is not a scheme's old name (a string)."""
     if isinstance(entry, str):
+        by_name = {config.name: config for config in SCHEME_CONFIGS}
         name = entry
         if diagram == "arm_ibvs" and name == "hybrid_25d":
             name = "hybrid_25d_homography"  # What the arm's hybrid_25d was.
         tag = by_name[name].__name__ if name in by_name else "IbvsPoints"
         raise ValueError(f"{where}: scheme: give a tagged scheme config, e.g. "
                          f"'scheme: !{tag} {{}}', not the name {entry!r}")
-    if not isinstance(entry, dict) or "_tag" not in entry:
-        return  # Missing (the default), or an error yaml_load_typed will name.
-    by_tag = {f"!{config.__name__}": config for config in SCHEME_CONFIGS}
-    config = by_tag.get(entry["_tag"])
-    if config is None:
-        raise ValueError(f"{where}: scheme: unknown tag {entry['_tag']}; expected one "
-                         f"of {', '.join(by_tag)}")
-    fields = [f.name for f in dataclasses.fields(config)]
-    for key in entry:
-        if key != "_tag" and key not in fields:
-            raise ValueError(f"{where}: scheme.{key}: {entry['_tag']} has no field "
-                             f"{key!r} (its fields: {', '.join(fields) or 'none'})")
-
-
-def check_points_visible(name, X_CO, p_OP, camera):
-    """Raises unless every target point is in front of the camera and in the image."""
-    s, Z = project_points(X_CO, p_OP)
-    for i, z in enumerate(Z):
-        if not z > 0.0:
-            raise ValueError(
-                f"{name}: target point {i} is behind the camera (Z = {z:.4g} m)")
-    inside = camera.contains_normalized(s.reshape(-1, 2))
-    for i, ok in enumerate(inside):
-        if not ok:
-            raise ValueError(
-                f"{name}: target point {i} falls outside the "
-                f"{camera.width}×{camera.height} image")
-
-
-def depth_limit(settings, *depths):
-    """The depth above which a run counts as ``diverged``."""
-    return settings.divergence_depth_ratio * max(float(max(d)) for d in depths)
-

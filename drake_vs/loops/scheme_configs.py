@@ -5,6 +5,14 @@ model drivers. Each holds its own parameters and validates them once
 
 The loop-wide law settings (gain λ, period, convergence threshold) are not here:
 they belong to the scenario (``ServoSettings``), since every scheme shares them.
+
+What a config says of the target, as class attributes
+(``drake_vs.loops.scene_checks.check_target_points`` checks them): ``min_points`` (and
+``points_for``, why), whether its points must be spread beyond a line (``spread``,
+default True: an image-feature scheme, for a rotation about the line of collinear
+points changes no image; the pose-based ones set False) or lie on a plane
+(``planar``, default False: a homography), and ``gain_fields`` (default none), its
+own gains, each bound by λ·period < 2 as the scenario's gain is.
 """
 
 import dataclasses
@@ -55,6 +63,8 @@ class IbvsPoints:
     depth: str = "measured"
     planned_duration: float = 0.0
     name: typing.ClassVar[str] = "ibvs_points"
+    min_points: typing.ClassVar[int] = 3
+    points_for: typing.ClassVar[str] = "2 features a point, 6 dof"
 
     def Validate(self, prefix="scheme"):
         _check_interaction(self, prefix)
@@ -71,14 +81,24 @@ class _NoParameters:
 
 
 @dataclasses.dataclass
-class PbvsCto(_NoParameters):
+class _PoseBased(_NoParameters):
+    """A scheme on the target's pose (measured, or by PnP from the image points):
+    one point of the target model is enough when the sensor measures the pose."""
+
+    min_points: typing.ClassVar[int] = 1
+    points_for: typing.ClassVar[str] = "a target"
+    spread: typing.ClassVar[bool] = False
+
+
+@dataclasses.dataclass
+class PbvsCto(_PoseBased):
     """PBVS with s = (ᶜt_o, θu) (34.22–34.23)."""
 
     name: typing.ClassVar[str] = "pbvs_cto"
 
 
 @dataclasses.dataclass
-class PbvsCstarTc(_NoParameters):
+class PbvsCstarTc(_PoseBased):
     """PBVS with s = (ᶜ*t_c, θu) (34.24–34.25)."""
 
     name: typing.ClassVar[str] = "pbvs_cstar_tc"
@@ -92,6 +112,9 @@ class Partitioned:
     gain_vz: float = 0.5
     gain_wz: float = 0.5
     name: typing.ClassVar[str] = "partitioned"
+    min_points: typing.ClassVar[int] = 3
+    points_for: typing.ClassVar[str] = "the area of their polygon"
+    gain_fields: typing.ClassVar[tuple] = ("gain_vz", "gain_wz")
 
     def Validate(self, prefix="scheme"):
         check_positive(f"{prefix}.gain_vz", self.gain_vz)
@@ -107,6 +130,8 @@ class Switching:
     gamma_P: float = 4.0
     interaction: str = "current"
     name: typing.ClassVar[str] = "switching"
+    min_points: typing.ClassVar[int] = 3
+    points_for: typing.ClassVar[str] = "its IBVS law on 6 dof"
 
     def Validate(self, prefix="scheme"):
         check_positive(f"{prefix}.gamma_I", self.gamma_I)
@@ -115,7 +140,7 @@ class Switching:
 
 
 @dataclasses.dataclass
-class Hybrid25d(_NoParameters):
+class Hybrid25d(_PoseBased):
     """2.5-D servoing (34.4.1): (x, y, log Z/Z*, θu) of the target's centre, from
     the target pose (measured, or estimated from the image points)."""
 
@@ -128,10 +153,13 @@ class Hybrid25dHomography(_NoParameters):
     current and the desired image points (34.26–34.29): no 3-D model."""
 
     name: typing.ClassVar[str] = "hybrid_25d_homography"
+    min_points: typing.ClassVar[int] = 4
+    points_for: typing.ClassVar[str] = "a homography"
+    planar: typing.ClassVar[bool] = True
 
 
 @dataclasses.dataclass
-class HybridTcXg(_NoParameters):
+class HybridTcXg(_PoseBased):
     """The hybrid of [40]: (ᶜ*t_c, x_g, θu_z), x_g the image of the centre."""
 
     name: typing.ClassVar[str] = "hybrid_tc_xg"
@@ -142,6 +170,8 @@ class _ImageFeatures:
     """An image-feature scheme on the target points, any L̂ mode."""
 
     interaction: str = "current"
+    min_points: typing.ClassVar[int] = 3
+    points_for: typing.ClassVar[str] = "6 dof"
 
     def Validate(self, prefix="scheme"):
         _check_interaction(self, prefix)
@@ -190,6 +220,7 @@ class IbvsLines(_ImageFeatures):
     """Image lines (ρ, θ) of the target polygon's edges (34.2.7)."""
 
     name: typing.ClassVar[str] = "ibvs_lines"
+    points_for: typing.ClassVar[str] = "the edges of a polygon"
 
 
 @dataclasses.dataclass
@@ -197,6 +228,7 @@ class IbvsMoments(_ImageFeatures):
     """Moments (x_g, y_g, a, α) of the target polygon (34.2.7): 4 of 6 dof."""
 
     name: typing.ClassVar[str] = "ibvs_moments"
+    points_for: typing.ClassVar[str] = "a polygon with an area"
 
 
 SCHEME_CONFIGS = (IbvsPoints, PbvsCto, PbvsCstarTc, Partitioned, Switching, Hybrid25d,

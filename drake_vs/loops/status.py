@@ -18,7 +18,9 @@ class RunStatus(str, enum.Enum):
     falling away from the goal. TRACKING: a moving target followed to the end of
     its trajectory. SIMULATION_FAILED: the simulator raised (its message is in the
     summary); the samples up to then are in the trace. INTERRUPTED: Ctrl-C or
-    SIGTERM (or the wall-clock limit) ended the run; the samples so far are kept.
+    SIGTERM ended the run; the samples so far are kept. MAX_WALL_TIME: the
+    scenario's wall-clock limit ``max_wall_s`` ended it (the samples so far are
+    kept).
     """
 
     CONVERGED = "converged"
@@ -30,6 +32,7 @@ class RunStatus(str, enum.Enum):
     TRACKING = "tracking"
     SIMULATION_FAILED = "simulation_failed"
     INTERRUPTED = "interrupted"
+    MAX_WALL_TIME = "max_wall_time"
 
     def __str__(self):
         return self.value

@@ -19,7 +19,13 @@ Two ways to turn the command q̇ into motion:
   simulated second at the 2 ms step, for frames drawn at 30 Hz.
 
 Either way the station offers the same two ports: ``velocity_command`` (q̇ in)
-and ``position`` (the arm's q out), plus the plant for cameras and Jacobians.
+and ``position`` (the arm's q out), plus the plant for cameras and Jacobians, and
+the position limits a command must respect: the URDF's, ``POSITION_LIMIT_MARGIN``
+inside. A PD target held at a hard limit presses the joint into the plant's
+joint-limit constraint, and the SAP contact solver then fails to converge (seen
+with q5 held at its 120° limit); the dynamic station also saturates q_d = ∫ q̇
+at these limits, since q_d runs ahead of the measured q that the command's
+limits are computed from.
 """
 
 import dataclasses
@@ -29,7 +35,13 @@ from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams, SceneGr
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
-from pydrake.systems.primitives import Demultiplexer, Integrator, Multiplexer, PassThrough
+from pydrake.systems.primitives import (
+    Demultiplexer,
+    Integrator,
+    Multiplexer,
+    PassThrough,
+    Saturation,
+)
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from drake_vs.checks import check_choice, check_positive, check_shape
@@ -40,6 +52,9 @@ ARM_DYNAMICS = ("kinematic", "dynamic")
 
 # The renderer every drake_vs camera names (RenderEngineVtk, headless).
 RENDERER_NAME = "vtk"
+
+# How far [rad] inside the URDF's position limits a command stops (above).
+POSITION_LIMIT_MARGIN = 0.01
 
 
 @dataclasses.dataclass
@@ -65,7 +80,10 @@ class ArmStation:
         velocity_command: input port of q̇ (the joint-velocity command).
         position: output port of the arm's q (measured, from the plant, when
             dynamic).
-        desired_position: output port of q_d = ∫ q̇ (= position when kinematic).
+        desired_position: output port of q_d = ∫ q̇ (= position when kinematic;
+            saturated at the limits below when dynamic).
+        position_lower_limits, position_upper_limits: (6,) the limits a command
+            must respect: the plant's, ``POSITION_LIMIT_MARGIN`` inside.
         dynamic_plant: the discrete MultibodyPlant in the builder (dynamic), with
             its own contact-only SceneGraph; None when kinematic.
     """
@@ -78,6 +96,8 @@ class ArmStation:
     velocity_command: object
     position: object
     desired_position: object
+    position_lower_limits: np.ndarray
+    position_upper_limits: np.ndarray
     dynamic_plant: MultibodyPlant | None = None
 
 
@@ -132,12 +152,21 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     builder.Connect(to_pose.get_output_port(),
                     scene_graph.get_source_pose_port(plant.get_source_id()))
 
+    q_lower = plant.GetPositionsFromArray(
+        arm, plant.GetPositionLowerLimits()) + POSITION_LIMIT_MARGIN
+    q_upper = plant.GetPositionsFromArray(
+        arm, plant.GetPositionUpperLimits()) - POSITION_LIMIT_MARGIN
     integrator = builder.AddNamedSystem("velocity_integrator", Integrator(q_initial))
+    desired_position = integrator.get_output_port()
     dynamic_plant = None
     if dynamic:
         dynamic_plant = _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd)
+        saturation = builder.AddNamedSystem("desired_position_limits",
+                                            Saturation(q_lower, q_upper))
+        builder.Connect(integrator.get_output_port(), saturation.get_input_port())
+        desired_position = saturation.get_output_port()
         desired_state = builder.AddNamedSystem("desired_state", Multiplexer([6, 6]))
-        builder.Connect(integrator.get_output_port(), desired_state.get_input_port(0))
+        builder.Connect(desired_position, desired_state.get_input_port(0))
         builder.Connect(desired_state.get_output_port(),
                         dynamic_plant.get_desired_state_input_port(arm))
         state = builder.AddNamedSystem("measured_state", Demultiplexer([6, 6]))
@@ -157,7 +186,8 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         camera_frame=plant.GetFrameByName("camera_optical", arm),
         plate_frame=plant.GetFrameByName("plate"),
         velocity_command=command.get_input_port(), position=position,
-        desired_position=integrator.get_output_port(), dynamic_plant=dynamic_plant)
+        desired_position=desired_position, position_lower_limits=q_lower,
+        position_upper_limits=q_upper, dynamic_plant=dynamic_plant)
 
 
 def _add_work_cell(plant, scene_graph, X_WO):

@@ -27,6 +27,7 @@ class FreeFlyingCamera(LeafSystem):
         output_ports:
         - X_WC
         - applied_camera_twist
+        - command_scale
 
     ``camera_twist`` is v_c = (v, ω) in the camera frame C (linear first). It is held
     over each period, as a zero-order hold does, and the camera moves by the exact
@@ -38,7 +39,9 @@ class FreeFlyingCamera(LeafSystem):
     ``applied_camera_twist`` is the twist actually applied: zero for a command with
     a non-finite entry (or one so large, beyond 1e154, that its norm overflows),
     otherwise the command scaled uniformly (direction kept) to the optional speed
-    limits. ``X_WC`` depends directly on ``camera_twist``;
+    limits. ``command_scale`` is that factor: 1 for a twist applied as commanded,
+    in (0, 1) for a saturated one, 0 for one rejected. ``X_WC`` depends directly
+    on ``camera_twist``;
     connect it to a controller whose output is its state (VisualServoController).
 
     Args:
@@ -61,22 +64,34 @@ class FreeFlyingCamera(LeafSystem):
         self._applied_port = self.DeclareVectorOutputPort(
             "applied_camera_twist", 6, self._CalcAppliedTwist,
             prerequisites_of_calc={self._twist_port.ticket()})
+        self.DeclareVectorOutputPort(
+            "command_scale", 1, self._CalcCommandScale, prerequisites_of_calc={self._twist_port.ticket()})
         self._pose_port = self.DeclareAbstractOutputPort(
             "X_WC", rigid_transform_value, self._CalcPose,
             prerequisites_of_calc={
                 self.time_ticket(), self.xd_ticket(), self._twist_port.ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
 
-    def _applied_twist(self, context):
+    def _applied(self, context):
+        """(the twist applied, the factor it is of the command)."""
         v_c = self._twist_port.Eval(context)
-        if not math.isfinite(v_c @ v_c):  # A NaN or inf entry (or an overflow).
-            return np.zeros(6)
+        with np.errstate(over="ignore"):  # An overflow is what this test is for.
+            squared_norm = v_c @ v_c
+        if not math.isfinite(squared_norm):  # A NaN or inf entry (or an overflow).
+            return np.zeros(6), 0.0
         if np.isinf(self._max_linear_speed) and np.isinf(self._max_angular_speed):
-            return v_c
-        return saturate_twist(v_c, self._max_linear_speed, self._max_angular_speed)[0]
+            return v_c, 1.0
+        v, scale = saturate_twist(v_c, self._max_linear_speed, self._max_angular_speed)
+        return v, float(scale)
+
+    def _applied_twist(self, context):
+        return self._applied(context)[0]
 
     def _CalcAppliedTwist(self, context, output):
         output.SetFromVector(self._applied_twist(context))
+
+    def _CalcCommandScale(self, context, output):
+        output.SetAtIndex(0, self._applied(context)[1])
 
     def _CalcPose(self, context, output):
         x = context.get_discrete_state(self._state_index).value()

@@ -3,168 +3,13 @@
 in the null space (34.5.1)."""
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import (
-    BasicVector,
-    Diagram,
-    DiagramBuilder,
-    LeafSystem,
-    NumericParameterIndex,
-)
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from drake_vs.checks import (
-    check_choice,
-    check_integer,
-    check_non_negative,
-    check_positive,
-)
-from drake_vs.control.joint_space import (
-    direct_joint_law,
-    joint_limit_avoidance_gradient,
-    joint_velocity_from_twist,
-    scale_to_velocity_limits,
-)
-from drake_vs.control.joint_limits import position_limited_velocity_bounds
 from drake_vs.control.law import DEFAULT_RCOND
-from drake_vs.spatial import reorder_twist
-from drake_vs.systems._ports import PackedLayout, export_split
+from drake_vs.systems._ports import export_split
+from drake_vs.systems.joint_velocity import JointVelocity
 
-_MODES = ("twist", "direct")
-
-
-class _JointVelocity(LeafSystem):
-    """The mapping itself, velocity_command and manipulability packed; the checks
-    and the private plant context are here, JointSpaceMapper names the parts."""
-
-    def __init__(self, *, plant, camera_frame, model_instance, damping,
-                 singular_threshold, rcond, velocity_lower_limits,
-                 velocity_upper_limits, joint_limit_gain, position_limit_time_constant,
-                 mode, num_features, gain):
-        super().__init__()
-        if not plant.is_finalized():
-            raise ValueError("JointSpaceMapper needs a finalized MultibodyPlant")
-        self._mode = check_choice("mode", mode, _MODES)
-        self._damping = check_non_negative("damping", damping)
-        self._singular_threshold = check_non_negative("singular_threshold",
-                                                      singular_threshold)
-        self._joint_limit_gain = check_non_negative("joint_limit_gain", joint_limit_gain)
-        self._limit_tau = (
-            None if position_limit_time_constant is None
-            else check_positive("position_limit_time_constant",
-                                position_limit_time_constant))
-        self._plant = plant
-        self._frame = camera_frame
-        self._instance = model_instance
-        self._plant_context = plant.CreateDefaultContext()
-        self._rcond = float(rcond)
-
-        nq = plant.num_positions(model_instance)
-        nv = plant.num_velocities(model_instance)
-        if nv == 0:
-            raise ValueError("model_instance has no velocities")
-        self._nq, self._nv = nq, nv
-        # The instance's columns of the plant-wide velocity vector, in the order the
-        # plant uses for that instance (joint.velocity_start() of each of its
-        # joints, as GetVelocitiesFromArray / the instance state port order them).
-        self._v_indices = plant.GetVelocitiesFromArray(
-            model_instance, np.arange(plant.num_velocities(), dtype=float)).astype(int)
-        if nq != nv:  # Quaternion joints: q and q̇ do not pair up one to one.
-            self._limit_tau = None
-        if self._joint_limit_gain > 0.0 and nq != nv:
-            raise ValueError(
-                "joint_limit_gain > 0 needs nq == nv (no quaternion joints) in the arm")
-        self._q_lower = plant.GetPositionsFromArray(
-            model_instance, plant.GetPositionLowerLimits())
-        self._q_upper = plant.GetPositionsFromArray(
-            model_instance, plant.GetPositionUpperLimits())
-        if velocity_lower_limits is None:
-            velocity_lower_limits = plant.GetVelocitiesFromArray(
-                model_instance, plant.GetVelocityLowerLimits())
-        if velocity_upper_limits is None:
-            velocity_upper_limits = plant.GetVelocitiesFromArray(
-                model_instance, plant.GetVelocityUpperLimits())
-        self._v_lower = np.asarray(velocity_lower_limits, dtype=float).reshape(-1)
-        self._v_upper = np.asarray(velocity_upper_limits, dtype=float).reshape(-1)
-        if self._v_lower.size != nv or self._v_upper.size != nv:
-            raise ValueError(f"velocity limits must have {nv} entries")
-        if np.any(~(self._v_lower <= 0.0)) or np.any(~(self._v_upper >= 0.0)):
-            raise ValueError("velocity limits must satisfy lower ≤ 0 ≤ upper")
-
-        prerequisites = set()
-        if mode == "twist":
-            if num_features is not None or gain is not None:
-                raise ValueError("num_features and gain are for mode='direct'")
-            self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
-            prerequisites.add(self._twist_port.ticket())
-        else:
-            self._k = check_integer("num_features", num_features, minimum=1)
-            gain = check_positive("gain", gain)
-            self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
-            self._error_port = self.DeclareVectorInputPort("error", self._k)
-            self._L_port = self.DeclareVectorInputPort("interaction_matrix", 6 * self._k)
-            prerequisites |= {self._error_port.ticket(), self._L_port.ticket(),
-                              self.numeric_parameter_ticket(
-                                  NumericParameterIndex(self._gain_index))}
-        self._q_port = self.DeclareVectorInputPort("position", nq)
-        prerequisites.add(self._q_port.ticket())
-        self.layout = PackedLayout([("velocity_command", nv), ("manipulability", 1)])
-        self.DeclareVectorOutputPort("command", self.layout.size, self._Calc,
-                                     prerequisites_of_calc=prerequisites)
-
-    @property
-    def velocity_indices(self):
-        return self._v_indices.copy()
-
-    def set_gain(self, context, gain):
-        """Sets λ in ``context``, this system's (mode="direct")."""
-        if self._mode != "direct":
-            raise RuntimeError("set_gain is for mode='direct'")
-        gain = check_positive("gain", gain)
-        context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
-
-    def CalcCameraJacobian(self, q):
-        """Returns J_vw (6×nv): v_c = J_vw q̇, rows (v, ω), in the camera frame.
-
-        Args:
-            q: (nq,) positions of the model instance (written into the private
-                plant context).
-        """
-        plant = self._plant
-        plant.SetPositions(self._plant_context, self._instance, np.asarray(q, float))
-        J_WC_C = plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._frame, np.zeros(3),
-            plant.world_frame(), self._frame)
-        return reorder_twist(J_WC_C[:, self._v_indices], axis=-2)
-
-    def _Calc(self, context, output):
-        q = self._q_port.Eval(context)
-        nv = self._nv
-        if not np.all(np.isfinite(q)):
-            self.layout.write(output, velocity_command=np.zeros(nv),
-                              manipulability=(0.0,))
-            return
-        J = self.CalcCameraJacobian(q)
-        secondary = (joint_limit_avoidance_gradient(q, self._q_lower, self._q_upper)
-                     if self._joint_limit_gain > 0.0 else None)
-        options = dict(damping=self._damping, singular_threshold=self._singular_threshold,
-                       rcond=self._rcond, secondary=secondary,
-                       secondary_gain=self._joint_limit_gain)
-        if self._mode == "twist":
-            result = joint_velocity_from_twist(J, self._twist_port.Eval(context), **options)
-            sigma = result.singular_values
-        else:
-            L = self._L_port.Eval(context).reshape(self._k, 6)
-            gain = context.get_numeric_parameter(self._gain_index).GetAtIndex(0)
-            result = direct_joint_law(
-                L @ J, self._error_port.Eval(context), gain, **options)
-            sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
-        lower, upper = self._v_lower, self._v_upper
-        if self._limit_tau is not None:
-            lower, upper = position_limited_velocity_bounds(
-                q, self._q_lower, self._q_upper, lower, upper, self._limit_tau)
-        qdot, _ = scale_to_velocity_limits(result.joint_velocity, lower, upper)
-        self.layout.write(output, velocity_command=qdot,
-                          manipulability=(float(sigma[-1]),))
+__all__ = ["JointSpaceMapper"]
 
 
 class JointSpaceMapper(Diagram):
@@ -181,6 +26,8 @@ class JointSpaceMapper(Diagram):
         output_ports:
         - velocity_command
         - manipulability
+        - command_scale
+        - limited_joint
 
     ``position`` is the measured q of ``model_instance`` (its nq positions, in the
     plant's order for that instance, as ``plant.get_state_output_port(instance)``
@@ -221,6 +68,12 @@ class JointSpaceMapper(Diagram):
     and stops at the first limit it meets. Any
     non-finite input gives q̇ = 0 (and manipulability 0 if q is not finite).
 
+    ``command_scale`` is that uniform factor in [0, 1]: 1 when q̇ is the law's,
+    below 1 when a limit clipped it, 0 when nothing was executed (a non-finite
+    input, or a joint held at a limit). ``limited_joint`` is 1 + the index of the
+    first joint within ``near_limit_angle`` of its position limit whose q̇ into
+    that limit was clipped, 0 when none is: what a ``joint_limit`` status needs.
+
     The system has no state and direct feedthrough from every input. It keeps a
     private plant context into which it writes q before each Jacobian: that
     context is not part of (and not cloned with) the diagram context, so two
@@ -242,8 +95,12 @@ class JointSpaceMapper(Diagram):
             instance.
         joint_limit_gain: k ≥ 0 of the joint-limit secondary task; 0 disables it.
         position_limit_time_constant: τ > 0 [s] of the approach to a position
-            limit (the plant's limits for the instance), or None to ignore the
-            position limits.
+            limit, or None to ignore the position limits.
+        position_lower_limits, position_upper_limits: (nq,) the position limits
+            the command respects; default the plant's for the instance (a station
+            may pass limits a margin inside them).
+        near_limit_angle: how close [rad] to a position limit a clipped joint
+            counts as blocked by it (``limited_joint``).
         mode: "twist" or "direct".
         num_features: k, the error size (mode="direct" only).
         gain: λ > 0 (mode="direct" only); a numeric parameter of the context
@@ -254,17 +111,22 @@ class JointSpaceMapper(Diagram):
                  singular_threshold=0.0, rcond=DEFAULT_RCOND,
                  velocity_lower_limits=None, velocity_upper_limits=None,
                  joint_limit_gain=0.0, position_limit_time_constant=0.1,
-                 mode="twist", num_features=None, gain=None):
+                 position_lower_limits=None, position_upper_limits=None,
+                 near_limit_angle=np.radians(1.0), mode="twist", num_features=None,
+                 gain=None):
         super().__init__()
         builder = DiagramBuilder()
-        law = builder.AddNamedSystem("joint_velocity", _JointVelocity(
+        law = builder.AddNamedSystem("joint_velocity", JointVelocity(
             plant=plant, camera_frame=camera_frame, model_instance=model_instance,
             damping=damping, singular_threshold=singular_threshold, rcond=rcond,
             velocity_lower_limits=velocity_lower_limits,
             velocity_upper_limits=velocity_upper_limits,
             joint_limit_gain=joint_limit_gain,
-            position_limit_time_constant=position_limit_time_constant, mode=mode,
-            num_features=num_features, gain=gain))
+            position_limit_time_constant=position_limit_time_constant,
+            position_lower_limits=position_lower_limits,
+            position_upper_limits=position_upper_limits,
+            near_limit_angle=near_limit_angle, mode=mode, num_features=num_features,
+            gain=gain))
         for i in range(law.num_input_ports()):
             name = law.get_input_port(i).get_name()
             builder.ExportInput(law.get_input_port(i), name)

@@ -1,0 +1,184 @@
+"""The LeafSystem inside JointSpaceMapper: q̇ from the camera twist (or from e and
+L̂), velocity_command, manipulability, command_scale and limited_joint packed in
+one output (see JointSpaceMapper for what each means)."""
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
+
+from drake_vs.checks import (
+    check_choice,
+    check_integer,
+    check_non_negative,
+    check_positive,
+)
+from drake_vs.control.joint_space import (
+    direct_joint_law,
+    joint_limit_avoidance_gradient,
+    joint_velocity_from_twist,
+    scale_to_velocity_limits,
+)
+from drake_vs.control.joint_limits import (
+    blocked_joints,
+    position_limited_velocity_bounds,
+)
+from drake_vs.spatial import reorder_twist
+from drake_vs.systems._ports import PackedLayout
+
+__all__ = ["JointVelocity"]
+
+_MODES = ("twist", "direct")
+
+
+class JointVelocity(LeafSystem):
+    """The mapping itself, its outputs packed in ``command`` (``layout`` names the
+    parts); the checks and the private plant context are here. Use it through
+    JointSpaceMapper, which documents the arguments and exports the parts."""
+
+    def __init__(self, *, plant, camera_frame, model_instance, damping,
+                 singular_threshold, rcond, velocity_lower_limits,
+                 velocity_upper_limits, joint_limit_gain, position_limit_time_constant,
+                 position_lower_limits, position_upper_limits, near_limit_angle,
+                 mode, num_features, gain):
+        super().__init__()
+        if not plant.is_finalized():
+            raise ValueError("JointSpaceMapper needs a finalized MultibodyPlant")
+        self._mode = check_choice("mode", mode, _MODES)
+        self._damping = check_non_negative("damping", damping)
+        self._singular_threshold = check_non_negative("singular_threshold",
+                                                      singular_threshold)
+        self._joint_limit_gain = check_non_negative("joint_limit_gain", joint_limit_gain)
+        self._limit_tau = (
+            None if position_limit_time_constant is None
+            else check_positive("position_limit_time_constant",
+                                position_limit_time_constant))
+        self._plant = plant
+        self._frame = camera_frame
+        self._instance = model_instance
+        self._plant_context = plant.CreateDefaultContext()
+        self._rcond = float(rcond)
+
+        nq = plant.num_positions(model_instance)
+        nv = plant.num_velocities(model_instance)
+        if nv == 0:
+            raise ValueError("model_instance has no velocities")
+        self._nq, self._nv = nq, nv
+        # The instance's columns of the plant-wide velocity vector, in the order the
+        # plant uses for that instance (joint.velocity_start() of each of its
+        # joints, as GetVelocitiesFromArray / the instance state port order them).
+        self._v_indices = plant.GetVelocitiesFromArray(
+            model_instance, np.arange(plant.num_velocities(), dtype=float)).astype(int)
+        if nq != nv:  # Quaternion joints: q and q̇ do not pair up one to one.
+            self._limit_tau = None
+        if self._joint_limit_gain > 0.0 and nq != nv:
+            raise ValueError(
+                "joint_limit_gain > 0 needs nq == nv (no quaternion joints) in the arm")
+        self._q_lower, self._q_upper = (
+            plant.GetPositionsFromArray(model_instance, limits) if given is None
+            else np.asarray(given, dtype=float).reshape(-1)
+            for limits, given in ((plant.GetPositionLowerLimits(), position_lower_limits),
+                                  (plant.GetPositionUpperLimits(), position_upper_limits)))
+        if (self._q_lower.size != nq or self._q_upper.size != nq
+                or not np.all(self._q_lower <= self._q_upper)):
+            raise ValueError(f"position_lower_limits, position_upper_limits: expected "
+                             f"{nq} entries each with lower ≤ upper")
+        self._near_limit = check_non_negative("near_limit_angle", near_limit_angle)
+        if velocity_lower_limits is None:
+            velocity_lower_limits = plant.GetVelocitiesFromArray(
+                model_instance, plant.GetVelocityLowerLimits())
+        if velocity_upper_limits is None:
+            velocity_upper_limits = plant.GetVelocitiesFromArray(
+                model_instance, plant.GetVelocityUpperLimits())
+        self._v_lower = np.asarray(velocity_lower_limits, dtype=float).reshape(-1)
+        self._v_upper = np.asarray(velocity_upper_limits, dtype=float).reshape(-1)
+        if self._v_lower.size != nv or self._v_upper.size != nv:
+            raise ValueError(f"velocity limits must have {nv} entries")
+        if np.any(~(self._v_lower <= 0.0)) or np.any(~(self._v_upper >= 0.0)):
+            raise ValueError("velocity limits must satisfy lower ≤ 0 ≤ upper")
+
+        prerequisites = set()
+        if mode == "twist":
+            if num_features is not None or gain is not None:
+                raise ValueError("num_features and gain are for mode='direct'")
+            self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
+            prerequisites.add(self._twist_port.ticket())
+        else:
+            self._k = check_integer("num_features", num_features, minimum=1)
+            gain = check_positive("gain", gain)
+            self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
+            self._error_port = self.DeclareVectorInputPort("error", self._k)
+            self._L_port = self.DeclareVectorInputPort("interaction_matrix", 6 * self._k)
+            prerequisites |= {self._error_port.ticket(), self._L_port.ticket(),
+                              self.numeric_parameter_ticket(
+                                  NumericParameterIndex(self._gain_index))}
+        self._q_port = self.DeclareVectorInputPort("position", nq)
+        prerequisites.add(self._q_port.ticket())
+        self.layout = PackedLayout([("velocity_command", nv), ("manipulability", 1),
+                                    ("command_scale", 1), ("limited_joint", 1)])
+        self.DeclareVectorOutputPort("command", self.layout.size, self._Calc,
+                                     prerequisites_of_calc=prerequisites)
+
+    @property
+    def velocity_indices(self):
+        return self._v_indices.copy()
+
+    def set_gain(self, context, gain):
+        """Sets λ in ``context``, this system's (mode="direct")."""
+        if self._mode != "direct":
+            raise RuntimeError("set_gain is for mode='direct'")
+        gain = check_positive("gain", gain)
+        context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
+
+    def CalcCameraJacobian(self, q):
+        """Returns J_vw (6×nv): v_c = J_vw q̇, rows (v, ω), in the camera frame.
+
+        Args:
+            q: (nq,) positions of the model instance (written into the private
+                plant context).
+        """
+        plant = self._plant
+        plant.SetPositions(self._plant_context, self._instance, np.asarray(q, float))
+        J_WC_C = plant.CalcJacobianSpatialVelocity(
+            self._plant_context, JacobianWrtVariable.kV, self._frame, np.zeros(3),
+            plant.world_frame(), self._frame)
+        return reorder_twist(J_WC_C[:, self._v_indices], axis=-2)
+
+    def _Calc(self, context, output):
+        q = self._q_port.Eval(context)
+        nv = self._nv
+        if not np.all(np.isfinite(q)):
+            self.layout.write(output, velocity_command=np.zeros(nv),
+                              manipulability=(0.0,), command_scale=(0.0,),
+                              limited_joint=(0.0,))
+            return
+        J = self.CalcCameraJacobian(q)
+        secondary = (joint_limit_avoidance_gradient(q, self._q_lower, self._q_upper)
+                     if self._joint_limit_gain > 0.0 else None)
+        options = dict(damping=self._damping, singular_threshold=self._singular_threshold,
+                       rcond=self._rcond, secondary=secondary,
+                       secondary_gain=self._joint_limit_gain)
+        if self._mode == "twist":
+            result = joint_velocity_from_twist(J, self._twist_port.Eval(context), **options)
+            sigma = result.singular_values
+        else:
+            L = self._L_port.Eval(context).reshape(self._k, 6)
+            gain = context.get_numeric_parameter(self._gain_index).GetAtIndex(0)
+            result = direct_joint_law(
+                L @ J, self._error_port.Eval(context), gain, **options)
+            sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
+        lower, upper = self._v_lower, self._v_upper
+        if self._limit_tau is not None:
+            lower, upper = position_limited_velocity_bounds(
+                q, self._q_lower, self._q_upper, lower, upper, self._limit_tau)
+        requested = result.joint_velocity
+        qdot, scale = scale_to_velocity_limits(requested, lower, upper)
+        self.layout.write(output, velocity_command=qdot,
+                          manipulability=(float(sigma[-1]),), command_scale=(scale,),
+                          limited_joint=(self._limited_joint(q, requested, lower, upper),))
+
+    def _limited_joint(self, q, requested, lower, upper):
+        if self._limit_tau is None:
+            return 0.0
+        blocked = blocked_joints(q, self._q_lower, self._q_upper, requested, lower,
+                                 upper, self._near_limit)
+        return float(blocked[0] + 1) if blocked.size else 0.0
