@@ -37,6 +37,9 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
         ax.plot(u, v, "-", color=f"C{i}", lw=1.5)
         if len(u):  # A run that failed before its first sample has no start.
             ax.plot(u[0], v[0], "o", color=f"C{i}", mfc="none", ms=8)
+    if len(us) > 1:  # The centre of the points, as Fig. 34.2(a) draws it.
+        ax.plot(trace[us].mean(axis=1), trace[vs].mean(axis=1), "--", color="0.5",
+                lw=1.0, label="centre (not servoed)")
     desired = np.asarray(desired_pixels)
     ax.plot(desired[:, 0], desired[:, 1], "x", color="r", ms=10, mew=2, label="desired")
     ax.set_xlim(0, image_size[0])
