@@ -25,6 +25,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_free_camera.py
 	$(PY) benchmarks/bench_arm.py
+	$(PY) benchmarks/bench_numerical_interaction.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -45,6 +45,7 @@ from drake_vs.loops import (
     scheme_configs,
     summarize_run,
 )
+from drake_vs.loops.law_configs import Adaptive
 from drake_vs.loops.robots import JOINT_LAWS
 from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size, check_scheme_views
 from drake_vs.loops.stall import JointLimitStop
@@ -165,6 +166,8 @@ def resolve(scenario):
             scenario.scheme, (scheme_configs.Partitioned, scheme_configs.Switching)):
         raise ValueError(f"joint_law: 'direct' needs L̂, and {scenario.scheme.name} "
                          f"has a law of its own")
+    if scenario.joint_law == "direct" and isinstance(scenario.gain, Adaptive):
+        raise ValueError("gain: joint_law 'direct' takes a constant gain λ, not !Adaptive")
     check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
     check_non_negative("damping", scenario.damping)
     check_non_negative("singular_threshold", scenario.singular_threshold)

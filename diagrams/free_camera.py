@@ -144,7 +144,8 @@ def build(scenario, *, meshcat=None):
         builder, p_OP=setup.p_OP, X_WO=X_WO, camera=setup.camera, X_WC=X_WC)
     scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
                                  measurements=measurements,
-                                 camera_twist_input=camera.GetInputPort("camera_twist"))
+                                 camera_twist_input=camera.GetInputPort("camera_twist"),
+                                 applied_twist=camera.GetOutputPort("applied_camera_twist"))
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=measurements.X_CO, X_WC=X_WC,
                       command_scale=camera.GetOutputPort("command_scale"), extra={

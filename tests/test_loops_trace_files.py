@@ -14,6 +14,7 @@ from drake_vs.loops import scheme_configs, trace_columns
 from drake_vs.reporting.trace import Trace, write_summary
 from drake_vs.spatial import rotation_from_theta_u
 from fixtures_paths import DIAGRAMS
+from fixtures_reference_math import L_points
 
 TWIST = ["vx", "vy", "vz", "wx", "wy", "wz"]
 
@@ -44,7 +45,11 @@ def test_every_column_of_a_run_against_independent_values(tutorial):
     scenario, built, result = tutorial
     trace = result.trace
     n = len(trace)
-    assert n == 40 and trace.columns == trace_columns(8, 4, optional=("command_scale",))
+    diagnostics = ([f"sigma{i}" for i in range(1, 7)]
+                   + ["perceptibility", "margin_34_14", "margin_34_13", "margins_valid",
+                      "interaction_error"])
+    assert n == 40 and trace.columns == trace_columns(
+        8, 4, optional=("gain", "command_scale", *diagnostics))
     np.testing.assert_array_equal(trace["k"], np.arange(n))
     np.testing.assert_allclose(trace["t"], np.arange(n) * scenario.period, atol=1e-12)
     # X_CO: the pose columns rebuild a pose whose projection of the model gives
@@ -74,6 +79,21 @@ def test_every_column_of_a_run_against_independent_values(tutorial):
     assert np.all(trace["condition_number"] >= 1.0)
     assert np.abs(trace[TWIST]).max() > 0
     np.testing.assert_array_equal(trace["command_scale"], 1.0)  # No speed limits.
+    np.testing.assert_array_equal(trace["gain"], scenario.gain)
+    # The diagnostics of L̂ = L_e = L(s, Z) (34.12), from the s and Z columns.
+    for k in range(n):
+        L = L_points(s[k], Z[k])
+        sigma = np.linalg.svd(L, compute_uv=False)
+        np.testing.assert_allclose(trace[[f"sigma{i}" for i in range(1, 7)]][k], sigma,
+                                   rtol=1e-9)
+        np.testing.assert_allclose(trace["perceptibility"][k],
+                                   np.sqrt(np.linalg.det(L.T @ L)), rtol=1e-9)
+    # L̂⁺L_e = I (34.14's margin 1); L_e L̂⁺ is a rank-6 projector on 8 features
+    # (34.13's margin 0).
+    np.testing.assert_allclose(trace["margin_34_14"], 1.0, atol=1e-9)
+    np.testing.assert_allclose(trace["margin_34_13"], 0.0, atol=1e-9)
+    np.testing.assert_array_equal(trace["margins_valid"], 1.0)
+    np.testing.assert_array_equal(trace["interaction_error"], 0.0)  # L̂ = L_e.
 
 
 def test_a_law_without_interaction_matrix_records_nan_conditioning():

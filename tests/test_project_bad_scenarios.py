@@ -93,6 +93,15 @@ CASES = {
     "gamma_I": ("high", NAN, 0.0),
     "gamma_P": (True, INF, -4.0),
     "X_LR": (3, SKIP, SKIP),  # A pose: Transform's cases.
+    "numerical": (3, SKIP, SKIP),  # A mapping: NumericalInteraction's cases.
+    # NumericalInteraction.
+    "pattern": (3, SKIP, "random"),  # A string: nothing to be non-finite.
+    "amplitude": ("big", NAN, 0.5),
+    "num_probes": (6.5, INF, 5),
+    "alpha": ("fast", NAN, 1.5),
+    "min_motion": ("tiny", INF, -1.0),
+    "initial": (3, SKIP, "somewhere"),
+    "depth_scale": ("x2", NAN, 0.0),
     # Transform (every pose above), its Rpy and AngleAxis rotations.
     "base_frame": (3, SKIP, "world"),  # A string; a pose here takes none.
     "translation": ("up", NAN3, [1e17, 0.0, 0.0]),
@@ -221,6 +230,16 @@ def _tutorial(scheme=None, points=None, extra=""):
 
 
 SPECIFIC = {
+    # The adaptive gain (a tagged option of ``gain``, beside a number).
+    "adaptive_gain_fast": (_sub(TUTORIAL, "gain: 0.5", "gain: !Adaptive {gain_at_zero: fast}"),
+                           "gain.gain_at_zero", "a number"),
+    "adaptive_gain_order": (_sub(TUTORIAL, "gain: 0.5",
+                                 "gain: !Adaptive {gain_at_zero: 0.3, gain_at_infinity: 0.4}"),
+                            "gain.gain_at_zero", "gain_at_infinity"),
+    "adaptive_gain_too_high": (_sub(TUTORIAL, "gain: 0.5", "gain: !Adaptive {gain_at_zero: 60}"),
+                               "gain.gain_at_zero", "2/period"),
+    "adaptive_slope_nan": (_sub(TUTORIAL, "gain: 0.5", "gain: !Adaptive {slope_at_zero: .nan}"),
+                           "gain.slope_at_zero"),
     # 1. Type errors name the field.
     "gain_fast": (_sub(TUTORIAL, "gain: 0.5", "gain: fast"), "gain", "a number"),
     "max_steps_1.0e3": (_sub(TUTORIAL, "max_steps: 1000", "max_steps: 1.0e3"),

@@ -17,6 +17,7 @@ from drake_vs.control import (
     plan_feature_trajectory,
     switching_step,
 )
+from drake_vs.control.law import AdaptiveGain
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.systems import (
     FeatureTrajectorySource,
@@ -145,3 +146,40 @@ def _partitioned_with(**kwargs):
 def test_bad_arguments_are_refused_by_name(make, kwargs, word):
     with pytest.raises(ValueError, match=rf"^{word}: "):
         make(**kwargs)
+
+
+def _gain_output(system, context):
+    return system.GetOutputPort("gain").Eval(context)[0]
+
+
+def test_partitioned_controller_takes_an_adaptive_gain_and_reports_it():
+    adaptive = AdaptiveGain(4.0, 0.4, 30.0)
+    system = PartitionedController(desired_features=S_STAR, gain=adaptive, gain_vz=0.3,
+                                   gain_wz=0.7, period=0.04)
+    context = _context(system)
+    assert _gain_output(system, context) == pytest.approx(4.0)  # λ(e = 0)
+    v, status = _step(system, context)
+    expected = partitioned_velocity(S, S_STAR, point_interaction_matrix(S, Z),
+                                    gain=adaptive, gain_vz=0.3, gain_wz=0.7)
+    npt.assert_allclose(v, expected.camera_twist, atol=1e-14)
+    assert _gain_output(system, context) == expected.gain == adaptive(S - S_STAR)
+    constant = _partitioned()
+    context = _context(constant)
+    _step(constant, context)
+    assert _gain_output(constant, context) == 0.5
+
+
+def test_switching_controller_reports_the_gain_of_the_active_law():
+    adaptive = AdaptiveGain(4.0, 0.4, 30.0)
+    system = SwitchingController(desired_features=S_STAR, desired_depths=Z_STAR,
+                                 X_CdO=X_CdO, gain=adaptive, gamma_I=1.0, gamma_P=0.5,
+                                 period=0.04)
+    context = _context(system)
+    v, _ = _step(system, context)
+    expected, state = switching_step(
+        SwitchingState(), s=S, s_star=S_STAR, L_ibvs=point_interaction_matrix(S, Z),
+        X_CO=X_CO.GetAsMatrix4(), X_CdO=X_CdO.GetAsMatrix4(), gain=adaptive,
+        gamma_I=1.0, gamma_P=0.5)
+    assert state.law == ServoLaw.PBVS  # λ at ‖e_P‖∞, not at the image error
+    npt.assert_allclose(v, expected, atol=1e-14)
+    assert _gain_output(system, context) == state.gain != adaptive(S - S_STAR)

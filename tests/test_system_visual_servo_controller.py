@@ -12,6 +12,7 @@ import numpy.testing as npt
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from drake_vs.control.law import AdaptiveGain
 from drake_vs.control.status import ServoStatus
 from drake_vs.systems import VisualServoController
 
@@ -279,3 +280,83 @@ def test_controller_set_gain():
 def test_controller_bad_arguments(kwargs, word):
     with pytest.raises(ValueError, match=word):
         _controller(**kwargs)
+
+
+# ---------------------------------------------------------------- the gain
+
+def _visp_gain(x, gain_at_zero=4.0, gain_at_infinity=0.4, slope_at_zero=30.0):
+    """ViSP's vpAdaptiveGain, written out."""
+    a = gain_at_zero - gain_at_infinity
+    return a * math.exp(-slope_at_zero / a * x) + gain_at_infinity
+
+
+def _gain_output(controller, context):
+    return controller.GetOutputPort("gain").Eval(context)[0]
+
+
+def test_controller_gain_port_holds_the_constant_gain():
+    controller = _controller()
+    assert controller.GetOutputPort("gain").size() == 1
+    context = _controller_context(controller)
+    assert _gain_output(controller, context) == GAIN  # before the first sample
+    _update_once(controller, context)
+    assert _gain_output(controller, context) == GAIN
+    assert context.get_numeric_parameter(0).size() == 1  # [λ], as before
+
+
+def test_controller_with_a_constant_adaptive_gain_gives_the_constant_twist_exactly():
+    constant = _controller()
+    adaptive = _controller(gain=AdaptiveGain.FromConstant(GAIN))
+    contexts = [_controller_context(c) for c in (constant, adaptive)]
+    for controller, context in zip((constant, adaptive), contexts):
+        _update_once(controller, context)
+    npt.assert_array_equal(_outputs(adaptive, contexts[1])[0],
+                           _outputs(constant, contexts[0])[0])
+    assert _gain_output(adaptive, contexts[1]) == GAIN
+
+
+def test_controller_adaptive_gain_is_taken_at_the_infinity_norm():
+    controller = _controller(gain=AdaptiveGain(4.0, 0.4, 30.0))
+    context = _controller_context(controller)
+    assert _gain_output(controller, context) == pytest.approx(4.0)  # λ(e = 0)
+    _update_once(controller, context)
+    e = S - S_DES
+    lam = _visp_gain(np.max(np.abs(e)))
+    assert lam != pytest.approx(_visp_gain(np.linalg.norm(e)), rel=1e-3)
+    npt.assert_allclose(_outputs(controller, context)[0], _expected_twist(gain=lam)[0],
+                        rtol=1e-14, atol=1e-15)
+    assert _gain_output(controller, context) == pytest.approx(lam, rel=1e-15)
+
+
+def test_controller_adaptive_gain_when_features_are_lost():
+    controller = _controller(gain=AdaptiveGain(4.0, 0.4, 30.0))
+    s = S.copy()
+    s[1] = math.nan
+    context = _controller_context(controller, s=s)
+    _update_once(controller, context)
+    twist, error, status = _outputs(controller, context)
+    assert status == ServoStatus.FEATURES_LOST and not twist.any()
+    # λ of the error output (the NaN entry shown as 0).
+    assert _gain_output(controller, context) == pytest.approx(
+        _visp_gain(np.max(np.abs(error))), rel=1e-15)
+
+
+def test_controller_set_gain_adaptive():
+    adaptive = _controller(gain=AdaptiveGain(4.0, 0.4, 30.0))
+    context = _controller_context(adaptive)
+    adaptive.set_gain(context, AdaptiveGain(2.0, 1.0, 5.0))
+    _update_once(adaptive, context)
+    lam = _visp_gain(np.max(np.abs(S - S_DES)), 2.0, 1.0, 5.0)
+    npt.assert_allclose(_outputs(adaptive, context)[0], _expected_twist(gain=lam)[0],
+                        rtol=1e-14, atol=1e-15)
+    adaptive.set_gain(context, 2.5)  # A number on an adaptive controller: λ ≡ 2.5.
+    _update_once(adaptive, context)
+    npt.assert_array_equal(_outputs(adaptive, context)[0], _expected_twist(gain=2.5)[0])
+    # A constant controller takes a constant AdaptiveGain, not an adaptive one.
+    constant = _controller()
+    context = _controller_context(constant)
+    constant.set_gain(context, AdaptiveGain.FromConstant(1.5))
+    _update_once(constant, context)
+    npt.assert_array_equal(_outputs(constant, context)[0], _expected_twist(gain=1.5)[0])
+    with pytest.raises(ValueError, match="^gain: .*AdaptiveGain"):
+        constant.set_gain(context, AdaptiveGain(4.0, 0.4, 30.0))

@@ -2,12 +2,16 @@
 
 from drake_vs.control.diagnostics import (
     InteractionDiagnostics,
+    ServoDiagnosticsSample,
     condition_number,
     interaction_diagnostics,
+    motion_perceptibility,
+    servo_diagnostics,
     stability_margins,
 )
 from drake_vs.control.law import (
     DEFAULT_RCOND,
+    AdaptiveGain,
     pseudo_inverse,
     saturate_twist,
     servo_velocity,
@@ -38,6 +42,7 @@ from drake_vs.control.trajectory import (
 )
 
 __all__ = [
+    "AdaptiveGain",
     "DEFAULT_RCOND",
     "FeatureTrajectory",
     "InteractionDiagnostics",
@@ -45,11 +50,13 @@ __all__ = [
     "PartitionedCommand",
     "ServoCommand",
     "ServoLaw",
+    "ServoDiagnosticsSample",
     "ServoStatus",
     "SwitchingState",
     "condition_number",
     "interaction_diagnostics",
     "longest_segment_pair",
+    "motion_perceptibility",
     "lyapunov_functions",
     "next_law",
     "partitioned_velocity",
@@ -58,6 +65,7 @@ __all__ = [
     "polygon_sigma_interaction",
     "pseudo_inverse",
     "saturate_twist",
+    "servo_diagnostics",
     "segment_angle",
     "segment_angle_interaction",
     "servo_step",

@@ -55,3 +55,76 @@ def stability_margins(L_hat_pinv, L_e):
         "local": _min_symmetric_eigenvalue(L_hat_pinv @ L_e),
         "global_": _min_symmetric_eigenvalue(L_e @ L_hat_pinv),
     }
+
+
+# The camera's degrees of freedom: L̂ has 6 columns, so at most 6 singular values.
+CAMERA_DOF = 6
+
+
+def padded_singular_values(singular_values, size=CAMERA_DOF):
+    """Singular values (..., m), largest first, with zeros appended up to ``size``
+    (k < 6 features leave 6 − k camera motions that the image does not see)."""
+    sv = np.asarray(singular_values, dtype=float)
+    pad = [(0, 0)] * (sv.ndim - 1) + [(0, max(0, size - sv.shape[-1]))]
+    return np.pad(sv, pad)[..., :size]
+
+
+def motion_perceptibility(singular_values, rank):
+    """w = √det(L̂ᵀL̂) = Π σ_i, the volume of the feature velocities that unit
+    camera twists produce: the "motion perceptibility" of [47] (34.5.1), 0 when
+    L̂ (k×6) has rank < 6, where some twist moves no feature. ``singular_values``
+    are all min(k, 6) of L̂; ``rank`` counts those kept (``interaction_diagnostics``),
+    so a σ below rcond·σ_max counts as 0, as in the pseudo-inverse."""
+    sv = np.asarray(singular_values, dtype=float)
+    full = (np.asarray(rank) == CAMERA_DOF) & (sv.shape[-1] == CAMERA_DOF)
+    return np.where(full, np.prod(np.where(full[..., None], sv, 0.0), axis=-1), 0.0)
+
+
+class ServoDiagnosticsSample(typing.NamedTuple):
+    """What ``servo_diagnostics`` measures of one sample; never NaN.
+
+    Attributes:
+        singular_values: (6,) σ of L̂, largest first, zero-padded (all zeros for a
+            non-finite L̂).
+        perceptibility: w = Π σ_i (``motion_perceptibility``), 0 below rank 6.
+        stability_margins: (2,) (``local``, ``global_``) of ``stability_margins``:
+            λ_min of the symmetric part of L̂⁺L_e, positive for (34.14), and of
+            L_e L̂⁺, positive for (34.13); zeros when not valid.
+        margins_valid: 1 when L_e was given and L̂⁺, L_e are finite, else 0.
+        interaction_error: ‖L̂ − L_e‖_F / ‖L_e‖_F, how far L̂ is from the true
+            matrix (an L̂ learned from motion, 34.2.9; L̂* far from the goal); 0
+            when not valid.
+    """
+
+    singular_values: np.ndarray
+    perceptibility: float
+    stability_margins: np.ndarray
+    margins_valid: float
+    interaction_error: float = 0.0
+
+
+def servo_diagnostics(L_hat, L_hat_pinv, L_e=None, rcond=DEFAULT_RCOND):
+    """The ServoDiagnosticsSample of one sample: L̂ (k, 6) and L̂⁺ (6, k), the
+    matrices the law uses, and optionally L_e (k, 6), the true interaction matrix
+    at the current pose. For k > 6 the global margin is at most 0: L_e L̂⁺ (k×k)
+    has rank ≤ 6, so (34.13) cannot hold; for L̂ = L_e it is the projector onto
+    the range of L_e, eigenvalues {0, 1}, margin 0."""
+    L_hat = np.asarray(L_hat, dtype=float)
+    diagnostics = interaction_diagnostics(L_hat, rcond)
+    if np.all(np.isfinite(diagnostics.singular_values)):
+        sv = padded_singular_values(diagnostics.singular_values)
+        w = float(motion_perceptibility(diagnostics.singular_values, diagnostics.rank))
+    else:
+        sv, w = np.zeros(CAMERA_DOF), 0.0
+    margins, valid, error = np.zeros(2), 0.0, 0.0
+    if L_e is not None:
+        L_hat_pinv = np.asarray(L_hat_pinv, dtype=float)
+        L_e = np.asarray(L_e, dtype=float)
+        # eigvalsh is LAPACK: never hand it a NaN or inf (it may not return).
+        if np.all(np.isfinite(L_hat_pinv)) and np.all(np.isfinite(L_e)):
+            found = stability_margins(L_hat_pinv, L_e)
+            margins, valid = np.array([found["local"], found["global_"]]), 1.0
+            scale = np.linalg.norm(L_e)
+            if np.all(np.isfinite(L_hat)) and scale > 0.0:
+                error = float(np.linalg.norm(L_hat - L_e) / scale)
+    return ServoDiagnosticsSample(sv, w, margins, valid, error)

@@ -34,7 +34,7 @@ import typing
 
 import numpy as np
 
-from drake_vs.control.law import pseudo_inverse
+from drake_vs.control.law import gain_value, pseudo_inverse
 
 XY_COLUMNS = (0, 1, 3, 4)
 Z_COLUMNS = (2, 5)
@@ -117,12 +117,14 @@ class PartitionedCommand(typing.NamedTuple):
         alpha_error: α − α*, wrapped to (−π, π].
         log_sigma_ratio: ln(σ*/σ).
         pair: the two points that define α.
+        gain: the λ applied to e (an AdaptiveGain's λ(‖e‖∞)).
     """
 
     camera_twist: np.ndarray
     alpha_error: float
     log_sigma_ratio: float
     pair: tuple
+    gain: float = math.nan
 
 
 def partitioned_velocity(s, s_star, L, *, gain, gain_vz, gain_wz, pair=None):
@@ -131,7 +133,8 @@ def partitioned_velocity(s, s_star, L, *, gain, gain_vz, gain_wz, pair=None):
     Args:
         s, s_star: (2N,) current and desired points, N ≥ 3, in polygon order.
         L: (2N, 6) L̂ of s (e.g. ``point_interaction_matrix(s, Z)``).
-        gain: λ of v_xy = −L_xy⁺ [λ e + L_z v_z].
+        gain: λ of v_xy = −L_xy⁺ [λ e + L_z v_z]: a number, or an AdaptiveGain
+            taken at e = s − s* (λ_vz and λ_ωz stay constant).
         gain_vz: λ_vz of v_z = λ_vz ln(σ*/σ).
         gain_wz: λ_ωz of ω_z = λ_ωz (α − α*).
         pair: (i, j) for α; default ``longest_segment_pair(s_star)``.
@@ -157,8 +160,10 @@ def partitioned_velocity(s, s_star, L, *, gain, gain_vz, gain_wz, pair=None):
     L_xy = L[:, XY_COLUMNS]
     L_z = L[:, Z_COLUMNS]
     L_xy_pinv, _, _ = pseudo_inverse(L_xy)
-    v_xy = -L_xy_pinv @ (gain * (s - s_star) + L_z @ v_z)
+    e = s - s_star
+    gain = gain_value(gain, e)
+    v_xy = -L_xy_pinv @ (gain * e + L_z @ v_z)
     v_c = np.empty(6)
     v_c[list(XY_COLUMNS)] = v_xy
     v_c[list(Z_COLUMNS)] = v_z
-    return PartitionedCommand(v_c, alpha_error, log_sigma_ratio, pair)
+    return PartitionedCommand(v_c, alpha_error, log_sigma_ratio, pair, gain)

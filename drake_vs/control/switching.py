@@ -32,7 +32,7 @@ import typing
 
 import numpy as np
 
-from drake_vs.control.law import pseudo_inverse, servo_velocity
+from drake_vs.control.law import gain_value, pseudo_inverse, servo_velocity
 from drake_vs.features.pose import pose_feature_cto
 
 
@@ -51,12 +51,14 @@ class SwitchingState(typing.NamedTuple):
         switch_count: how many switches so far.
         lyapunov_ibvs: L_I = ½‖s − s*‖² at the last step (NaN before any).
         lyapunov_pbvs: L_P = ½‖e_P‖² at the last step (NaN before any).
+        gain: the λ applied at the last step (NaN before any).
     """
 
     law: ServoLaw = ServoLaw.IBVS
     switch_count: int = 0
     lyapunov_ibvs: float = math.nan
     lyapunov_pbvs: float = math.nan
+    gain: float = math.nan
 
 
 def lyapunov_functions(s, s_star, X_CO, X_CdO):
@@ -86,7 +88,8 @@ def switching_step(state, *, s, s_star, L_ibvs, X_CO, X_CdO, gain, gamma_I,
         s, s_star: (k,) current and desired image features (IBVS).
         L_ibvs: (k, 6) the L̂ the IBVS law uses (current, desired, mean, …).
         X_CO, X_CdO: (4, 4) estimated current and desired object poses (PBVS).
-        gain: λ of both laws.
+        gain: λ of both laws: a number, or an AdaptiveGain taken at the active
+            law's error (e_I or e_P).
         gamma_I: threshold on L_I, checked while PBVS is active.
         gamma_P: threshold on L_P, checked while IBVS is active.
 
@@ -95,12 +98,9 @@ def switching_step(state, *, s, s_star, L_ibvs, X_CO, X_CdO, gain, gamma_I,
     """
     L_I, L_P, e_I, pbvs = lyapunov_functions(s, s_star, X_CO, X_CdO)
     law = next_law(state.law, L_I, L_P, gamma_I, gamma_P)
-    if law == ServoLaw.IBVS:
-        L_pinv, _, _ = pseudo_inverse(L_ibvs)
-        v_c = servo_velocity(L_pinv, e_I, gain)
-    else:
-        L_pinv, _, _ = pseudo_inverse(pbvs.L)
-        v_c = servo_velocity(L_pinv, pbvs.error, gain)
+    L, e = (L_ibvs, e_I) if law == ServoLaw.IBVS else (pbvs.L, pbvs.error)
+    gain = gain_value(gain, e)
+    v_c = servo_velocity(pseudo_inverse(L)[0], e, gain)
     new_state = SwitchingState(
-        law, state.switch_count + int(law != state.law), L_I, L_P)
+        law, state.switch_count + int(law != state.law), L_I, L_P, gain)
     return v_c, new_state

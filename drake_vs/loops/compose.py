@@ -1,23 +1,30 @@
 """The one closed-loop composition: sensor measurements → scheme → law → robot,
 and the outputs every loop exports for the runner."""
 
+from drake_vs.loops.estimated_interaction import add_probing_to_command
 from drake_vs.loops.schemes import add_scheme, add_servo_law
+from drake_vs.systems import ServoDiagnostics
 
 __all__ = ["AddServoScheme", "ExportLoopOutputs"]
 
 
-def AddServoScheme(builder, *, settings, goal, measurements, camera_twist_input=None):
+def AddServoScheme(builder, *, settings, goal, measurements, camera_twist_input=None,
+                   applied_twist=None):
     """Adds ``settings.scheme`` on ``measurements`` and its law, and connects the
-    law's ``camera_twist`` to the robot's ``camera_twist_input`` if given (a robot
-    that reads the law otherwise connects it itself).
+    commanded twist (the law's, plus the probes of an L̂ learned from motion,
+    34.2.9) to the robot's ``camera_twist_input`` if given (a robot that reads the
+    law otherwise connects it itself). ``applied_twist``, the robot's output of
+    the twist it applied, feeds an L̂ learned from motion.
 
     Returns:
-        (SchemePorts, the law's system with ``camera_twist``, ``error``, ``status``).
+        (SchemePorts, with ``commanded_twist`` set; the law's system with
+        ``camera_twist``, ``error``, ``status``).
     """
     scheme = add_scheme(builder, settings.scheme, goal, measurements, settings)
     law = add_servo_law(builder, scheme, settings)
+    scheme.commanded_twist = add_probing_to_command(builder, scheme, law, applied_twist)
     if camera_twist_input is not None:
-        builder.Connect(law.GetOutputPort("camera_twist"), camera_twist_input)
+        builder.Connect(scheme.commanded_twist, camera_twist_input)
     return scheme, law
 
 
@@ -29,9 +36,14 @@ def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, command
     an L̂), the scheme's extra outputs, ``X_CO`` (the true target pose, for the
     trace), ``X_WC``, ``image_points``, ``depths``, ``visibility`` (the sensor's),
     ``command_scale`` (the robot's: the fraction of the law's command it
-    executed, 1 as commanded, below 1 clipped, 0 rejected or blocked) and
-    ``extra`` (name → port)."""
-    for name in ("camera_twist", "status", "error"):
+    executed, 1 as commanded, below 1 clipped, 0 rejected or blocked), the law's
+    ``gain`` where it has one, ServoDiagnostics' ``singular_values``,
+    ``perceptibility``, ``stability_margins``, ``margins_valid`` and
+    ``interaction_error`` where the scheme has an L̂, and ``extra`` (name → port)."""
+    commanded = scheme.commanded_twist
+    builder.ExportOutput(law.GetOutputPort("camera_twist") if commanded is None
+                         else commanded, "camera_twist")
+    for name in ("status", "error"):
         builder.ExportOutput(law.GetOutputPort(name), name)
     builder.ExportOutput(scheme.features, "features")
     builder.ExportOutput(scheme.desired_features, "desired_features")
@@ -41,6 +53,27 @@ def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, command
     ports.update(X_CO=X_CO, X_WC=X_WC, image_points=measurements.features,
                  depths=measurements.depths, visibility=measurements.visibility,
                  command_scale=command_scale)
+    if law.HasOutputPort("gain"):
+        ports["gain"] = law.GetOutputPort("gain")
+    if scheme.interaction_matrix is not None and scheme.interaction_matrix_pinv is not None:
+        ports.update(_add_diagnostics(builder, scheme))
     ports.update(extra or {})
     for name, port in ports.items():
         builder.ExportOutput(port, name)
+
+
+def _add_diagnostics(builder, scheme):
+    """ServoDiagnostics of the scheme's L̂ (and its L_e, where known); its
+    outputs by name."""
+    diagnostics = builder.AddNamedSystem("diagnostics", ServoDiagnostics(
+        num_features=scheme.features.size()))
+    builder.Connect(scheme.interaction_matrix,
+                    diagnostics.GetInputPort("interaction_matrix"))
+    builder.Connect(scheme.interaction_matrix_pinv,
+                    diagnostics.GetInputPort("interaction_matrix_pinv"))
+    if scheme.true_interaction_matrix is not None:
+        builder.Connect(scheme.true_interaction_matrix,
+                        diagnostics.GetInputPort("true_interaction_matrix"))
+    return {name: diagnostics.GetOutputPort(name) for name in (
+        "singular_values", "perceptibility", "stability_margins", "margins_valid",
+        "interaction_error")}

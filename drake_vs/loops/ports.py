@@ -91,6 +91,14 @@ class SchemePorts:
             the standard law v = −λ L̂⁺ e.
         extra_outputs: further named ports for the trace (e.g. ``active_law``).
         convergence_start_time: no CONVERGED before it [s] (planned s*(t)).
+        true_interaction_matrix: L_e at the current measurements (k×6), for the
+            stability margins of (34.13), (34.14); None where the scheme has no
+            L̂ or no analytic L_e (a pose-based scheme).
+        probe_twist: for an L̂ learned from motion (34.2.9), the probing twist
+            to add to the law's (6), else None; motion_input: its estimator's
+            input of the motion the robot applied, to connect to the robot.
+        commanded_twist: the twist the robot is sent (the law's plus the
+            probes), set by AddServoScheme.
     """
 
     features: object
@@ -104,3 +112,7 @@ class SchemePorts:
     controller: object = None
     extra_outputs: dict = dataclasses.field(default_factory=dict)
     convergence_start_time: float = 0.0
+    true_interaction_matrix: object = None
+    probe_twist: object = None
+    motion_input: object = None
+    commanded_twist: object = None

@@ -72,7 +72,7 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
                         mapper.GetInputPort("interaction_matrix"))
         builder.Connect(law.GetOutputPort("error"), mapper.GetInputPort("error"))
     else:
-        builder.Connect(law.GetOutputPort("camera_twist"),
+        builder.Connect(scheme.commanded_twist or law.GetOutputPort("camera_twist"),
                         mapper.GetInputPort("camera_twist"))
     builder.Connect(mapper.GetOutputPort("velocity_command"), station.velocity_command)
     return mapper

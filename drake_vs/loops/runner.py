@@ -33,11 +33,30 @@ __all__ = [
 RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
                   "image_points", "depths")
 
-# Scalar outputs recorded when a diagram exports them (one column each): the
-# switching scheme's active law, the robot's ``command_scale`` (1 as commanded,
-# below 1 clipped, 0 not executed), an arm's ``limited_joint`` (1 + the joint
-# held at a limit, 0 none).
-OPTIONAL_RECORDED = ("active_law", "command_scale", "limited_joint")
+# Outputs recorded when a diagram exports them, each with its trace columns: the
+# switching scheme's active law, the law's gain λ, the robot's ``command_scale``
+# (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
+# (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, and
+# the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
+# motion perceptibility, the positivity margins of (34.14) and (34.13), whether
+# those were computed (the true L_e known), and ‖L̂ − L_e‖_F / ‖L_e‖_F.
+OPTIONAL_RECORDED = {
+    "active_law": ["active_law"],
+    "gain": ["gain"],
+    "command_scale": ["command_scale"],
+    "limited_joint": ["limited_joint"],
+    "probing": ["probing"],
+    "singular_values": [f"sigma{i}" for i in range(1, 7)],
+    "perceptibility": ["perceptibility"],
+    "stability_margins": ["margin_34_14", "margin_34_13"],
+    "margins_valid": ["margins_valid"],
+    "interaction_error": ["interaction_error"],
+}
+# Of these, the ones computed from the measurements at t_k, read with them before
+# the controller's update (after it, the robot's new state would make the sensor
+# and L̂ be computed again).
+_READ_WITH_MEASUREMENTS = {"singular_values", "perceptibility", "stability_margins",
+                           "margins_valid", "interaction_error"}
 
 
 @dataclasses.dataclass
@@ -124,9 +143,21 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     q_port = diagram.GetOutputPort("q") if diagram.HasOutputPort("q") else None
     visibility = (diagram.GetOutputPort("visibility")
                   if diagram.HasOutputPort("visibility") else None)
-    optional = [name for name in OPTIONAL_RECORDED if diagram.HasOutputPort(name)]
-    optional_ports = [diagram.GetOutputPort(name) for name in optional]
+    optional_ports = [diagram.GetOutputPort(name) for name in OPTIONAL_RECORDED
+                      if diagram.HasOutputPort(name)]
+    for optional_port in optional_ports:
+        if optional_port.size() != len(OPTIONAL_RECORDED[optional_port.get_name()]):
+            raise ValueError(f"output {optional_port.get_name()}: expected size "
+                             f"{len(OPTIONAL_RECORDED[optional_port.get_name()])}, "
+                             f"got {optional_port.size()}")
+    optional = [column for p in optional_ports for column in OPTIONAL_RECORDED[p.get_name()]]
     limited = optional.index("limited_joint") if "limited_joint" in optional else None
+    offsets = np.cumsum([0] + [p.size() for p in optional_ports])
+    # (port, its first column among the optional ones, its size), by when read.
+    measured_ports, commanded_ports = [], []
+    for optional_port, offset in zip(optional_ports, offsets):
+        (measured_ports if optional_port.get_name() in _READ_WITH_MEASUREMENTS
+         else commanded_ports).append((optional_port, offset, optional_port.size()))
     k_s = port["features"].size()
     n = port["depths"].size()
     n_q = q_port.size() if q_port else 0
@@ -158,12 +189,14 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
             row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
             if q_port:
                 row[cols[9]:cols[10]] = q_port.Eval(context)
+            for optional_port, offset, size in measured_ports:
+                row[cols[10] + offset:cols[10] + offset + size] = optional_port.Eval(context)
             simulator.AdvancePendingEvents()  # The controller samples at t_k.
             e = port["error"].Eval(context)
             code = port["status"].Eval(context)[0]
             row[cols[1]:cols[2]] = v = port["camera_twist"].Eval(context)
-            for j, optional_port in enumerate(optional_ports):  # After the update.
-                row[cols[10] + j] = optional_port.Eval(context)[0]
+            for optional_port, offset, size in commanded_ports:  # After the update.
+                row[cols[10] + offset:cols[10] + offset + size] = optional_port.Eval(context)
             # ‖e‖ is unknown, not 0, where a feature was not measured (the law
             # zeroes those entries of its error).
             row[cols[2]] = np.sqrt(e @ e) if np.all(np.isfinite(s)) else np.nan

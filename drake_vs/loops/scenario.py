@@ -10,6 +10,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
 from drake_vs.checks import check_integer, check_non_negative, check_positive, check_range
+from drake_vs.loops.law_configs import Adaptive, GainConfig, largest_gain
 from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
 from drake_vs.loops.yaml_checks import check_unique_keys, check_yaml_types, yaml_error_text
 
@@ -43,8 +44,10 @@ class ServoSettings:
 
     ``scheme`` is a scheme config picked by its YAML tag (``!IbvsPoints``,
     ``!PbvsCto``, ``!Partitioned``, …; see ``drake_vs.loops.scheme_configs``). The
-    law's gain λ and sampling ``period`` [s] are shared by every scheme
-    (``PERIOD_RANGE``; λ·period < 2, beyond which the sampled loop
+    law's gain λ — a number, or ``!Adaptive {…}`` for ViSP's adaptive gain
+    λ(‖e‖∞) (``law_configs.Adaptive``) — and sampling ``period`` [s] are shared by
+    every scheme (``PERIOD_RANGE``; λ·period < 2, λ0 for an adaptive gain, beyond
+    which the sampled loop
     e_{k+1} = (1 − λ·period) e_k diverges). A run stops when ‖e‖ < ``stop_error``
     (``converged``), after ``max_steps`` samples (``max_steps``, at most
     ``MAX_STEPS``), when a feature is lost (``features_lost``), when a depth
@@ -55,7 +58,7 @@ class ServoSettings:
 
     diagram: str = ""
     scheme: SchemeConfig = dataclasses.field(default_factory=IbvsPoints)
-    gain: float = 0.5
+    gain: GainConfig = 0.5
     period: float = 0.04
     max_steps: int = 1000
     stop_error: float = 1e-6
@@ -73,7 +76,10 @@ class ServoSettings:
         the first bad one."""
         if self.diagram != diagram_name:
             raise ValueError(f"diagram: expected {diagram_name!r}, got {self.diagram!r}")
-        check_positive("gain", self.gain)
+        if isinstance(self.gain, Adaptive):
+            self.gain.Validate("gain")
+        else:
+            check_positive("gain", self.gain)
         period = check_range("period", self.period, at_least=PERIOD_RANGE[0],
                              at_most=PERIOD_RANGE[1], unit=" s")
         check_range("divergence_depth_ratio", self.divergence_depth_ratio, above=1.0,
@@ -86,7 +92,8 @@ class ServoSettings:
                              f"{', '.join(c.__name__ for c in SCHEME_CONFIGS)}), got "
                              f"{self.scheme!r}")
         self.scheme.Validate("scheme")
-        gains = {"gain": self.gain} | {f"scheme.{name}": getattr(self.scheme, name)
+        name = "gain.gain_at_zero" if isinstance(self.gain, Adaptive) else "gain"
+        gains = {name: largest_gain(self.gain)} | {f"scheme.{name}": getattr(self.scheme, name)
                                        for name in getattr(self.scheme, "gain_fields", ())}
         for name, gain in gains.items():
             if not gain * period < 2.0:

@@ -21,10 +21,17 @@ import typing
 from pydrake.common.schema import Transform
 
 from drake_vs.checks import (
-    check_choice, check_non_negative, check_positive, check_transform)
+    check_choice,
+    check_integer,
+    check_non_negative,
+    check_positive,
+    check_transform,
+)
 from drake_vs.interaction.analytic import INTERACTION_MODES
+from drake_vs.interaction.numerical import PROBE_PATTERNS
 
 __all__ = [
+    "BROYDEN_STARTS",
     "DEPTH_SOURCES",
     "Hybrid25d",
     "Hybrid25dHomography",
@@ -36,6 +43,8 @@ __all__ = [
     "IbvsSpherical",
     "IbvsStereo",
     "IbvsUvz",
+    "NUMERICAL_MODES",
+    "NumericalInteraction",
     "Partitioned",
     "PbvsCstarTc",
     "PbvsCto",
@@ -49,8 +58,57 @@ __all__ = [
 DEPTH_SOURCES = ("measured", "desired")
 
 
+# L̂ estimated from the motions observed (34.2.9; NumericalInteraction): by
+# probing, then held ("batch", 34.18), or updated every period ("broyden").
+NUMERICAL_MODES = ("batch", "broyden")
+# Where Broyden starts: from probing, or from the analytic L at the start or the
+# goal with the depths × ``depth_scale`` (a coarse guess).
+BROYDEN_STARTS = ("probing", "initial_pose", "desired_pose")
+
+
+@dataclasses.dataclass
+class NumericalInteraction:
+    """How ``interaction: batch`` or ``broyden`` estimates L̂ (34.2.9).
+
+    Probing, the start phase of the run: ``num_probes`` motions of norm
+    ``amplitude`` (m and rad over one period), ``pattern`` "symmetric" (±,
+    central differences, O(δ²)) or "one_sided" (O(δ)), each there and back
+    (``drake_vs.systems.NumericalInteractionEstimator``). Broyden: the update
+    speed ``alpha`` in (0, 1], skipped for a motion below ``min_motion``;
+    started from probing or (``initial``) from the analytic L at the start or the
+    goal with the depths × ``depth_scale``.
+    """
+
+    pattern: str = "symmetric"
+    amplitude: float = 1e-3
+    num_probes: int = 6
+    alpha: float = 1.0
+    min_motion: float = 1e-9
+    initial: str = "probing"
+    depth_scale: float = 1.0
+
+    def Validate(self, prefix="scheme.numerical"):
+        check_choice(f"{prefix}.pattern", self.pattern, PROBE_PATTERNS)
+        if not 0.0 < check_positive(f"{prefix}.amplitude", self.amplitude) <= 0.1:
+            raise ValueError(f"{prefix}.amplitude: must be in (0, 0.1] (m, rad), got "
+                             f"{self.amplitude!r}")
+        check_integer(f"{prefix}.num_probes", self.num_probes, minimum=6, maximum=100)
+        if not 0.0 < check_positive(f"{prefix}.alpha", self.alpha) <= 1.0:
+            raise ValueError(f"{prefix}.alpha: must be in (0, 1], got {self.alpha!r}")
+        check_non_negative(f"{prefix}.min_motion", self.min_motion)
+        check_choice(f"{prefix}.initial", self.initial, BROYDEN_STARTS)
+        check_positive(f"{prefix}.depth_scale", self.depth_scale)
+
+
 def _check_interaction(config, prefix):
-    check_choice(f"{prefix}.interaction", config.interaction, INTERACTION_MODES)
+    numerical = getattr(config, "numerical", None)  # Not every scheme estimates.
+    check_choice(f"{prefix}.interaction", config.interaction,
+                 INTERACTION_MODES + (NUMERICAL_MODES if numerical else ()))
+    if numerical is not None:
+        numerical.Validate(f"{prefix}.numerical")
+        if config.interaction == "batch" and numerical.initial != "probing":
+            raise ValueError(f"{prefix}.numerical.initial: batch estimation probes; "
+                             f"{numerical.initial!r} is for broyden")
 
 
 @dataclasses.dataclass
@@ -62,6 +120,8 @@ class IbvsPoints:
     interaction: str = "current"
     depth: str = "measured"
     planned_duration: float = 0.0
+    numerical: NumericalInteraction = dataclasses.field(
+        default_factory=NumericalInteraction)
     name: typing.ClassVar[str] = "ibvs_points"
     min_points: typing.ClassVar[int] = 3
     points_for: typing.ClassVar[str] = "2 features a point, 6 dof"
@@ -170,6 +230,8 @@ class _ImageFeatures:
     """An image-feature scheme on the target points, any L̂ mode."""
 
     interaction: str = "current"
+    numerical: NumericalInteraction = dataclasses.field(
+        default_factory=NumericalInteraction)
     min_points: typing.ClassVar[int] = 3
     points_for: typing.ClassVar[str] = "6 dof"
 

@@ -26,11 +26,14 @@ from drake_vs.features.hybrid import (
 )
 from drake_vs.features.lines import polygon_edge_line_features_from_points
 from drake_vs.features.moments import moment_features_from_points
+from drake_vs.features.points import point_interaction_matrix
 from drake_vs.features.polar import polar_features_from_points
 from drake_vs.features.spherical import spherical_features_from_points
 from drake_vs.features.stereo import stereo_features_from_points
 from drake_vs.interaction.analytic import with_interaction_mode
 from drake_vs.loops import scheme_configs as configs
+from drake_vs.loops.estimated_interaction import add_estimated_interaction, is_estimated
+from drake_vs.loops.law_configs import law_gain
 from drake_vs.loops.ports import SchemePorts
 from drake_vs.systems import (
     FeaturesFromPose,
@@ -64,7 +67,8 @@ def add_servo_law(builder, scheme, settings):
     if scheme.controller is not None:
         return scheme.controller
     controller = builder.AddNamedSystem("controller", VisualServoController(
-        num_features=scheme.features.size(), gain=settings.gain, period=settings.period,
+        num_features=scheme.features.size(), gain=law_gain(settings.gain),
+        period=settings.period,
         num_visibility_flags=scheme.visibility.size(),
         convergence_threshold=settings.stop_error,
         convergence_start_time=scheme.convergence_start_time))
@@ -144,12 +148,26 @@ def add_ibvs_points(builder, config, goal, measurements, settings):
         error_time_derivative = plan.GetOutputPort("error_time_derivative")
     else:
         desired = _constant(builder, "desired_features", s_star)
+    if is_estimated(config):
+        learned = add_estimated_interaction(builder, config, features, goal, settings,
+                                            point_interaction_matrix)
+        return SchemePorts(
+            features=features, desired_features=desired,
+            error=_error(builder, features, desired), visibility=measurements.visibility,
+            error_time_derivative=error_time_derivative,
+            convergence_start_time=config.planned_duration,
+            true_interaction_matrix=_current_interaction_matrix(builder, goal,
+                                                                measurements),
+            **learned)
     estimator = builder.AddNamedSystem("interaction", InteractionMatrixEstimator(
         mode=config.interaction, desired_features=s_star, desired_depths=Z_star))
     builder.Connect(features, estimator.GetInputPort("features"))
     depths = (measurements.depths if config.depth == "measured"
               else _constant(builder, "desired_depths", Z_star))
     builder.Connect(depths, estimator.GetInputPort("depths"))
+    true_L = estimator.GetOutputPort("interaction_matrix")
+    if (config.interaction, config.depth) != ("current", "measured"):
+        true_L = _current_interaction_matrix(builder, goal, measurements)
     return SchemePorts(
         features=features, desired_features=desired,
         error=_error(builder, features, desired), visibility=measurements.visibility,
@@ -157,7 +175,16 @@ def add_ibvs_points(builder, config, goal, measurements, settings):
         interaction_matrix_pinv=estimator.GetOutputPort("interaction_matrix_pinv"),
         condition_number=estimator.GetOutputPort("condition_number"),
         error_time_derivative=error_time_derivative,
-        convergence_start_time=config.planned_duration)
+        convergence_start_time=config.planned_duration, true_interaction_matrix=true_L)
+
+
+def _current_interaction_matrix(builder, goal, measurements):
+    """L_e = L(s, Z) of the measured points (34.12), for the stability margins."""
+    estimator = builder.AddNamedSystem("true_interaction", InteractionMatrixEstimator(
+        mode="current", desired_features=goal.s_star, desired_depths=goal.Z_star))
+    builder.Connect(measurements.features, estimator.GetInputPort("features"))
+    builder.Connect(measurements.depths, estimator.GetInputPort("depths"))
+    return estimator.GetOutputPort("interaction_matrix")
 
 
 def _add_pbvs(feature, builder, config, goal, measurements, settings):
@@ -179,8 +206,8 @@ def _point_law_ports(builder, controller, goal, measurements):
 
 def add_partitioned(builder, config, goal, measurements, settings):
     controller = builder.AddNamedSystem("controller", PartitionedController(
-        desired_features=goal.s_star, gain=settings.gain, gain_vz=config.gain_vz,
-        gain_wz=config.gain_wz, period=settings.period,
+        desired_features=goal.s_star, gain=law_gain(settings.gain),
+        gain_vz=config.gain_vz, gain_wz=config.gain_wz, period=settings.period,
         convergence_threshold=settings.stop_error))
     return _point_law_ports(builder, controller, goal, measurements)
 
@@ -188,7 +215,7 @@ def add_partitioned(builder, config, goal, measurements, settings):
 def add_switching(builder, config, goal, measurements, settings):
     controller = builder.AddNamedSystem("controller", SwitchingController(
         desired_features=goal.s_star, desired_depths=goal.Z_star, X_CdO=goal.X_CdO,
-        gain=settings.gain, gamma_I=config.gamma_I, gamma_P=config.gamma_P,
+        gain=law_gain(settings.gain), gamma_I=config.gamma_I, gamma_P=config.gamma_P,
         period=settings.period, interaction=config.interaction,
         convergence_threshold=settings.stop_error))
     X_CO, _ = _target_pose(builder, goal, measurements)
@@ -268,15 +295,35 @@ def _moments(config):
 def _image_feature_scheme(family, builder, config, goal, measurements, settings):
     s_star, Z_star = goal.s_star, goal.Z_star
     function = family(config)
-    estimated = with_interaction_mode(
-        lambda s, Z: function(s, Z, s_star, Z_star), config.interaction, s_star, Z_star)
     num_features = np.size(function(s_star, Z_star, s_star, Z_star).s)
-    system = builder.AddNamedSystem("scheme_features", FeaturesFromVectors(
-        input_sizes=(("features", s_star.size), ("depths", Z_star.size)),
-        feature_function=estimated, num_features=num_features))
-    builder.Connect(measurements.features, system.GetInputPort("features"))
-    builder.Connect(measurements.depths, system.GetInputPort("depths"))
-    return _feature_system_ports(builder, system, measurements.visibility)
+
+    def add(name, mode):
+        system = builder.AddNamedSystem(name, FeaturesFromVectors(
+            input_sizes=(("features", s_star.size), ("depths", Z_star.size)),
+            feature_function=with_interaction_mode(
+                lambda s, Z: function(s, Z, s_star, Z_star), mode, s_star, Z_star),
+            num_features=num_features))
+        builder.Connect(measurements.features, system.GetInputPort("features"))
+        builder.Connect(measurements.depths, system.GetInputPort("depths"))
+        return system
+
+    estimated = is_estimated(config)
+    system = add("scheme_features", "current" if estimated else config.interaction)
+    ports = _feature_system_ports(builder, system, measurements.visibility)
+    # L_e of the measured features, for the stability margins (34.13), (34.14).
+    current = system if estimated or config.interaction == "current" else add(
+        "true_scheme_features", "current")
+    ports.true_interaction_matrix = current.GetOutputPort("interaction_matrix")
+    if estimated:
+        def analytic_L(s, Z):
+            return np.asarray(function(s, Z, s_star, Z_star).L)
+
+        learned = add_estimated_interaction(builder, config, ports.features, goal,
+                                            settings, analytic_L)
+        ports.extra_outputs.update(learned.pop("extra_outputs"))
+        for name, port in learned.items():
+            setattr(ports, name, port)
+    return ports
 
 
 _SCHEMES = {

@@ -5,14 +5,18 @@ that a (C++) Demultiplexer splits into the named ports."""
 from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
 from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
 from drake_vs.systems.feature_detector import FeatureDetector
+from drake_vs.systems.feature_noise import FeatureNoise
 from drake_vs.systems.feature_trajectory import FeatureTrajectorySource
 from drake_vs.systems.frame_pose import FramePoseFromPositions
 from drake_vs.systems.free_flying_camera import FreeFlyingCamera
 from drake_vs.systems.interaction_matrix_estimator import InteractionMatrixEstimator
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
+from drake_vs.systems.lqg_servo_controller import LqgServoController
+from drake_vs.systems.numerical_interaction_estimator import NumericalInteractionEstimator
 from drake_vs.systems.point_projector import PointProjector
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
+from drake_vs.systems.servo_diagnostics import ServoDiagnostics
 from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
 from drake_vs.systems.visual_servo_controller import VisualServoController
 
@@ -20,6 +24,7 @@ __all__ = [
     "CameraPathVisualizer",
     "EssentialEstimator",
     "FeatureDetector",
+    "FeatureNoise",
     "FeatureTrajectorySource",
     "FeaturesFromPose",
     "FeaturesFromVectors",
@@ -28,10 +33,13 @@ __all__ = [
     "HomographyEstimator",
     "InteractionMatrixEstimator",
     "JointSpaceMapper",
+    "LqgServoController",
+    "NumericalInteractionEstimator",
     "PartitionedController",
     "PointProjector",
     "PoseEstimator",
     "PoseFeatures",
+    "ServoDiagnostics",
     "StereoDepthEstimator",
     "SwitchingController",
     "VisualServoController",

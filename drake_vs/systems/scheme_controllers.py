@@ -1,6 +1,7 @@
 """Controllers whose law is not v = −λ L̂⁺ e: the partitioned law (34.4.2) and the
 IBVS/PBVS switching scheme (34.5.2), sampled periodically like
-VisualServoController, with the same camera_twist / error / status outputs."""
+VisualServoController, with the same camera_twist / error / status / gain
+outputs; λ may be an AdaptiveGain as there."""
 
 import math
 
@@ -8,6 +9,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.checks import check_non_negative, check_positive
+from drake_vs.control.law import check_gain, gain_value
 from drake_vs.control.partitioned import longest_segment_pair, partitioned_velocity
 from drake_vs.control.status import ServoStatus
 from drake_vs.control.switching import ServoLaw, SwitchingState, switching_step
@@ -19,10 +21,12 @@ _NOT_FINITE = (FloatingPointError, ValueError, np.linalg.LinAlgError)
 
 
 class _PointServo(LeafSystem):
-    """The shared shell: image points and their depths in, a held twist out."""
+    """The shared shell: image points and their depths in, a held twist out, and
+    the λ that made it (``_Law`` returns both)."""
 
-    def __init__(self, desired_features, period, convergence_threshold):
+    def __init__(self, desired_features, gain, period, convergence_threshold):
         super().__init__()
+        self._gain = check_gain("gain", gain)
         self._s_star = np.asarray(desired_features, dtype=float).reshape(-1)
         k = self._s_star.size
         if k < 6 or k % 2:
@@ -37,9 +41,12 @@ class _PointServo(LeafSystem):
         self._twist = self.DeclareDiscreteState(6)
         self._error = self.DeclareDiscreteState(k)
         self._status = self.DeclareDiscreteState(BasicVector([float(ServoStatus.OK)]))
+        self._gain_used = self.DeclareDiscreteState(  # λ(e = 0) before a sample
+            BasicVector([gain_value(self._gain, np.zeros(k))]))
         self.DeclareStateOutputPort("camera_twist", self._twist)
         self.DeclareStateOutputPort("error", self._error)
         self.DeclareStateOutputPort("status", self._status)
+        self.DeclareStateOutputPort("gain", self._gain_used)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
 
     def _measurements(self, context):
@@ -56,12 +63,13 @@ class _PointServo(LeafSystem):
         measured = self._measurements(context)
         e = np.zeros(self._k)
         v, status = np.zeros(6), ServoStatus.FEATURES_LOST
+        gain = None
         if measured is not None:
             s, Z = measured
             e = s - self._s_star
             try:
                 with np.errstate(divide="raise", over="raise", invalid="raise"):
-                    v = self._Law(context, state, s, Z)
+                    v, gain = self._Law(context, state, s, Z)
                 status = (ServoStatus.CONVERGED if math.sqrt(e @ e) < self._threshold
                           else ServoStatus.OK)
             except _NOT_FINITE:
@@ -71,6 +79,8 @@ class _PointServo(LeafSystem):
         state.get_mutable_vector(self._twist).SetFromVector(v)
         state.get_mutable_vector(self._error).SetFromVector(e)
         state.get_mutable_vector(self._status).SetAtIndex(0, float(status))
+        state.get_mutable_vector(self._gain_used).SetAtIndex(
+            0, gain_value(self._gain, e) if gain is None else gain)
 
 
 class PartitionedController(_PointServo):
@@ -87,6 +97,7 @@ class PartitionedController(_PointServo):
         - camera_twist
         - error
         - status
+        - gain
 
     ω_z = λ_ωz (α − α*) with α the angle of the segment joining two points (the
     longest one in the desired image), v_z = λ_vz ln(σ*/σ) with σ² the polygon's
@@ -96,23 +107,24 @@ class PartitionedController(_PointServo):
 
     Args:
         desired_features: (2n,) s*, n ≥ 3 points in polygon order.
-        gain, gain_vz, gain_wz: λ, λ_vz, λ_ωz > 0.
+        gain: λ > 0 or an AdaptiveGain, taken at e = s − s*.
+        gain_vz, gain_wz: λ_vz, λ_ωz > 0.
         period: sampling period [s].
         convergence_threshold: ‖e‖ below which the status is CONVERGED.
     """
 
     def __init__(self, *, desired_features, gain, gain_vz, gain_wz, period,
                  convergence_threshold=0.0):
-        super().__init__(desired_features, period, convergence_threshold)
-        self._gains = tuple(check_positive(name, g) for name, g in (
-            ("gain", gain), ("gain_vz", gain_vz), ("gain_wz", gain_wz)))
+        super().__init__(desired_features, gain, period, convergence_threshold)
+        self._gain_vz = check_positive("gain_vz", gain_vz)
+        self._gain_wz = check_positive("gain_wz", gain_wz)
         self._pair = longest_segment_pair(self._s_star)
 
     def _Law(self, context, state, s, Z):
-        gain, gain_vz, gain_wz = self._gains
-        return partitioned_velocity(
-            s, self._s_star, point_interaction_matrix(s, Z), gain=gain,
-            gain_vz=gain_vz, gain_wz=gain_wz, pair=self._pair).camera_twist
+        command = partitioned_velocity(
+            s, self._s_star, point_interaction_matrix(s, Z), gain=self._gain,
+            gain_vz=self._gain_vz, gain_wz=self._gain_wz, pair=self._pair)
+        return command.camera_twist, command.gain
 
 
 class SwitchingController(_PointServo):
@@ -131,6 +143,7 @@ class SwitchingController(_PointServo):
         - camera_twist
         - error
         - status
+        - gain
         - active_law
 
     While IBVS runs it switches to PBVS when L_P = ½‖e_P‖² exceeds γ_P; while
@@ -143,7 +156,8 @@ class SwitchingController(_PointServo):
         desired_features: (2n,) s*.
         desired_depths: (n,) Z* (for L̂ = desired or mean).
         X_CdO: (4, 4) or RigidTransform, the desired pose of the target.
-        gain: λ of both laws.
+        gain: λ of both laws (> 0), or an AdaptiveGain taken at the active law's
+            error (``gain`` then shows λ(‖e_P‖∞) while PBVS runs).
         gamma_I, gamma_P: the thresholds (> 0).
         period: sampling period [s].
         interaction: current | desired | mean.
@@ -152,8 +166,7 @@ class SwitchingController(_PointServo):
 
     def __init__(self, *, desired_features, desired_depths, X_CdO, gain, gamma_I,
                  gamma_P, period, interaction="current", convergence_threshold=0.0):
-        super().__init__(desired_features, period, convergence_threshold)
-        self._gain = check_positive("gain", gain)
+        super().__init__(desired_features, gain, period, convergence_threshold)
         self._gamma_I = check_positive("gamma_I", gamma_I)
         self._gamma_P = check_positive("gamma_P", gamma_P)
         self._X_CdO = X_CdO.GetAsMatrix4() if hasattr(X_CdO, "GetAsMatrix4") \
@@ -175,7 +188,7 @@ class SwitchingController(_PointServo):
             gain=self._gain, gamma_I=self._gamma_I, gamma_P=self._gamma_P)
         state.get_mutable_vector(self._law).SetFromVector(
             [float(new.law), float(new.switch_count)])
-        return v
+        return v, new.gain
 
     def _CalcLaw(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state(self._law).GetAtIndex(0))

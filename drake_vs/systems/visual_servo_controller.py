@@ -1,10 +1,12 @@
 """The visual servo controller v_c = −λ L̂⁺ (s − s*) (34.5), with the optional
 feed-forward −L̂⁺ ∂ê/∂t (34.31), sampled periodically."""
 
+import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.checks import check_integer, check_non_negative, check_positive
-from drake_vs.control.law import DEFAULT_RCOND
+from drake_vs.control.law import (
+    DEFAULT_RCOND, AdaptiveGain, adaptive_gain_value, check_gain)
 from drake_vs.control.servo import servo_step
 from drake_vs.control.status import ServoStatus
 
@@ -26,6 +28,7 @@ class VisualServoController(LeafSystem):
         - camera_twist
         - error
         - status
+        - gain
 
     At t = k · period it reads s, s*, L̂⁺ (6×k, row-major) and computes
     e = s − s* and v_c = −λ L̂⁺ e, held until the next sample; when
@@ -39,11 +42,15 @@ class VisualServoController(LeafSystem):
     when it would not be finite (SINGULAR); SINGULAR also flags a
     ``condition_number`` above ``max_condition_number`` (L̂ lost rank; the
     pseudo-inverse command is kept); CONVERGED when ‖e‖ < ``convergence_threshold``.
-    The gain λ is numeric parameter 0 of the context.
+    ``gain`` holds the λ of the last sample, the constant λ or an AdaptiveGain's
+    λ(‖e‖∞), so that a trace can record it; with features lost it is λ of the
+    ``error`` output (whose entries that are not finite are 0). The gain is
+    numeric parameter 0 of the context: [λ] for a constant gain, [λ0, λ∞, λ'0]
+    for an AdaptiveGain (``set_gain``).
 
     Args:
         num_features: k, the size of s.
-        gain: λ > 0.
+        gain: λ > 0, or an AdaptiveGain λ(‖e‖∞) (ViSP's vpAdaptiveGain).
         period: sampling period in seconds (> 0).
         num_visibility_flags: size of the ``visibility`` port (0 for none).
         convergence_threshold: ‖e‖ below which the status is CONVERGED.
@@ -57,7 +64,8 @@ class VisualServoController(LeafSystem):
                  convergence_start_time=0.0):
         super().__init__()
         k = check_integer("num_features", num_features, minimum=1)
-        gain = check_positive("gain", gain)
+        gain = check_gain("gain", gain)
+        self._adaptive = isinstance(gain, AdaptiveGain)
         self._period = check_positive("VisualServoController period", period)
         self._k = k
         self._convergence_threshold = check_non_negative("convergence_threshold",
@@ -65,7 +73,8 @@ class VisualServoController(LeafSystem):
         self._convergence_start_time = check_non_negative("convergence_start_time",
                                                           convergence_start_time)
         self._max_condition_number = float(max_condition_number)
-        self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
+        self._gain_index = self.DeclareNumericParameter(
+            BasicVector(self._GainParameter(gain)))
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._s_star_port = self.DeclareVectorInputPort("desired_features", k)
         self._L_pinv_port = self.DeclareVectorInputPort("interaction_matrix_pinv", 6 * k)
@@ -80,13 +89,38 @@ class VisualServoController(LeafSystem):
             BasicVector([float(ServoStatus.OK)]))
         self.DeclareStateOutputPort("camera_twist", self._twist_index)
         self.DeclareStateOutputPort("error", self._error_index)
+        self._gain_state_index = self.DeclareDiscreteState(  # λ(e = 0) before a sample
+            BasicVector([self._GainParameter(gain)[0]]))
         self.DeclareStateOutputPort("status", self._status_index)
+        self.DeclareStateOutputPort("gain", self._gain_state_index)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
 
     def set_gain(self, context, gain):
-        """Sets λ in ``context``."""
-        gain = check_positive("gain", gain)
-        context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
+        """Sets the gain in ``context``: a number λ, or an AdaptiveGain if this
+        controller was built with an adaptive one (the parameter's size is fixed
+        at construction; an AdaptiveGain with λ0 = λ∞ is a number)."""
+        context.get_mutable_numeric_parameter(self._gain_index).SetFromVector(
+            self._GainParameter(check_gain("gain", gain)))
+
+    def _GainParameter(self, gain):
+        """The numeric parameter's value for ``gain`` (checked)."""
+        if self._adaptive:
+            if not isinstance(gain, AdaptiveGain):
+                gain = AdaptiveGain.FromConstant(gain)
+            return [gain.gain_at_zero, gain.gain_at_infinity, gain.slope_at_zero]
+        if isinstance(gain, AdaptiveGain):
+            if not gain.is_constant:
+                raise ValueError("gain: this controller was built with a constant λ; "
+                                 "build it with an AdaptiveGain to set one")
+            return [gain.gain_at_zero]
+        return [gain]
+
+    def _Gain(self, context, e):
+        """λ for the error e, from the context's parameter."""
+        parameter = context.get_numeric_parameter(self._gain_index)
+        if not self._adaptive:
+            return parameter.GetAtIndex(0)
+        return adaptive_gain_value(float(np.max(np.abs(e))), *parameter.get_value())
 
     def _Update(self, context, discrete_state):
         visible = (self._visibility_port.Eval(context)
@@ -94,10 +128,10 @@ class VisualServoController(LeafSystem):
                    and self._visibility_port.HasValue(context) else None)
         cond = (self._cond_port.Eval(context)[0]
                 if self._cond_port.HasValue(context) else None)
+        s, s_star = self._s_port.Eval(context), self._s_star_port.Eval(context)
+        gain = self._Gain(context, s - s_star)
         command = servo_step(
-            self._s_port.Eval(context), self._s_star_port.Eval(context),
-            self._L_pinv_port.Eval(context).reshape(6, self._k),
-            context.get_numeric_parameter(self._gain_index).GetAtIndex(0),
+            s, s_star, self._L_pinv_port.Eval(context).reshape(6, self._k), gain,
             visible=visible, condition_number=cond,
             convergence_threshold=(self._convergence_threshold
                                    if context.get_time() >= self._convergence_start_time
@@ -110,3 +144,6 @@ class VisualServoController(LeafSystem):
         discrete_state.get_mutable_vector(self._error_index).SetFromVector(command.error)
         discrete_state.get_mutable_vector(self._status_index).SetAtIndex(
             0, float(command.status))
+        if self._adaptive and command.status == ServoStatus.FEATURES_LOST:
+            gain = self._Gain(context, command.error)  # s − s* may hold a NaN.
+        discrete_state.get_mutable_vector(self._gain_state_index).SetAtIndex(0, gain)
