@@ -26,6 +26,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_free_camera.py
 	$(PY) benchmarks/bench_arm.py
 	$(PY) benchmarks/bench_numerical_interaction.py
+	$(PY) benchmarks/bench_lqg.py
+	$(PY) benchmarks/bench_interaction_modes.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

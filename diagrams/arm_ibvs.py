@@ -42,11 +42,9 @@ from drake_vs.loops import (
     depth_limit,
     run_and_write,
     run_built_loop,
-    scheme_configs,
     summarize_run,
 )
-from drake_vs.loops.law_configs import Adaptive
-from drake_vs.loops.robots import JOINT_LAWS
+from drake_vs.loops.robots import AddRealizedMotion, check_joint_law
 from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size, check_scheme_views
 from drake_vs.loops.stall import JointLimitStop
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
@@ -83,11 +81,14 @@ class Scenario(ServoSettings):
     joint PD control, ``time_step``, ``pd_gains``). ``desired_features``: "taught"
     (rendered at the goal) or "model" (projected). ``intrinsics_error``: the
     detector's intrinsics (f_x, f_y, c_u, c_v) are the true ones × (1 + error).
-    ``joint_law``: the arm follows the law's camera twist ("twist", 34.35) or
+    ``joint_law``: the arm follows the law's camera twist ("twist", 34.35),
     applies q̇ = −λ Ĵ_s⁺ e with Ĵ_s = L̂ ᶜX_N J(q) ("direct", 34.38; then the
-    trace's twist columns are the law's −λ L̂⁺ e, not applied). ``damping``,
+    trace's twist columns are the law's −λ L̂⁺ e, not applied), or with Ĵ_s
+    learned from its joints' motion ("estimated", the end of 34.9; then the
+    twist columns are q̇). ``damping``,
     ``singular_threshold`` and ``position_limit_time_constant`` (in (period, 10 s])
-    are the JointSpaceMapper's. ``q_initial`` is within the joint limits. ``joint_limit`` (a JointLimitStop) says when a joint held
+    are the JointSpaceMapper's. ``q_initial`` is within the joint limits.
+    ``joint_limit`` (a JointLimitStop) says when a joint held
     at its limit ends the run with ``joint_limit``.
     """
 
@@ -161,13 +162,7 @@ def resolve(scenario):
             raise ValueError(f"pd_gains.{name}: expected 1 or 6 values ≥ 0, got "
                              f"{gains.tolist()}")
     check_choice("dynamics", scenario.dynamics, ARM_DYNAMICS)
-    check_choice("joint_law", scenario.joint_law, JOINT_LAWS)
-    if scenario.joint_law == "direct" and isinstance(
-            scenario.scheme, (scheme_configs.Partitioned, scheme_configs.Switching)):
-        raise ValueError(f"joint_law: 'direct' needs L̂, and {scenario.scheme.name} "
-                         f"has a law of its own")
-    if scenario.joint_law == "direct" and isinstance(scenario.gain, Adaptive):
-        raise ValueError("gain: joint_law 'direct' takes a constant gain λ, not !Adaptive")
+    check_joint_law(scenario.joint_law, scenario.scheme, scenario.gain, scenario.law)
     check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
     check_non_negative("damping", scenario.damping)
     check_non_negative("singular_threshold", scenario.singular_threshold)
@@ -226,7 +221,15 @@ def build(scenario, *, meshcat=None, taught=None):
         builder, config=setup.camera_config, camera=setup.camera, plant=station.plant,
         scene_graph=station.scene_graph)
     scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
-                                 measurements=measurements)
+                                 measurements=measurements, camera=setup.camera,
+                                 applied_twist=AddRealizedMotion(
+                                     builder, scheme=scenario.scheme,
+                                     period=scenario.period, joint_law=scenario.joint_law,
+                                     position=station.position,
+                                     X_WC=sensor.GetOutputPort("body_pose_in_world")))
+    if scenario.joint_law == "estimated":
+        # Its L̂ is Ĵ_s (k × joints): the image's L_e does not compare with it.
+        scheme.true_interaction_matrix = None
     mapper = AddEyeInHandArm(
         builder, station=station, period=scenario.period, scheme=scheme, law=law,
         joint_law=scenario.joint_law, gain=scenario.gain, damping=scenario.damping,

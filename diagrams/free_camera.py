@@ -16,7 +16,13 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_vs.camera_model import PinholeCamera
-from drake_vs.checks import check_positive, check_shape, check_transform
+from drake_vs.checks import (
+    check_integer,
+    check_positive,
+    check_range,
+    check_shape,
+    check_transform,
+)
 from drake_vs.loops import (
     AddFreeCamera,
     AddPointSensor,
@@ -38,8 +44,11 @@ from drake_vs.loops.scene_checks import (
     check_scheme_views,
     check_target_points,
 )
-from drake_vs.systems import CameraPathVisualizer
+from drake_vs.systems import CameraPathVisualizer, FeatureNoise
 
+# The largest feature noise a scenario may ask for [px]: beyond, the noise is
+# larger than the target's image (~100 px) in the tutorial's 640×480 camera.
+MAX_NOISE_PX = 20.0
 _SQUARE = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]]
 _TARGET_COLOR = Rgba(0.9, 0.1, 0.1, 1.0)
 
@@ -72,6 +81,9 @@ class Scenario(ServoSettings):
     are the target in the camera frame (ᶜM_o); the world frame is the initial
     camera frame unless X_WC_initial says otherwise. ``max_linear_speed`` and
     ``max_angular_speed`` saturate the applied twist (.inf: none).
+    ``feature_noise_px`` adds Gaussian noise of that σ [px] to the measured image
+    points (one draw per period, ``noise_seed``); the trace then has the true
+    (noise-free) pixel error beside the measured one.
     """
 
     diagram: str = "free_camera"
@@ -83,6 +95,8 @@ class Scenario(ServoSettings):
     camera: CameraIntrinsics = dataclasses.field(default_factory=CameraIntrinsics)
     max_linear_speed: float = math.inf
     max_angular_speed: float = math.inf
+    feature_noise_px: float = 0.0
+    noise_seed: int = 0
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -104,6 +118,9 @@ def resolve(scenario):
     scenario.ValidateServoSettings("free_camera")
     check_positive("max_linear_speed", scenario.max_linear_speed, allow_inf=True)
     check_positive("max_angular_speed", scenario.max_angular_speed, allow_inf=True)
+    check_range("feature_noise_px", scenario.feature_noise_px, at_least=0.0,
+                at_most=MAX_NOISE_PX, unit=" px")
+    check_integer("noise_seed", scenario.noise_seed, minimum=0, maximum=2**63 - 1)
     p_OP = check_shape("target_points", scenario.target_points, (None, 3))
     check_target_points("target_points", p_OP, scenario.scheme)
     camera = scenario.camera.Build()
@@ -123,8 +140,9 @@ def build(scenario, *, meshcat=None):
     The diagram exports ExportLoopOutputs' outputs (``camera_twist``, ``status``,
     ``error``, ``features``, ``desired_features``, ``condition_number`` where the
     law has an L̂, ``X_CO``, ``X_WC``, ``image_points`` (the projected target
-    points, normalised), ``depths``, ``visibility``, ``command_scale``) and
-    ``applied_camera_twist``.
+    points, normalised, as measured: noisy with ``feature_noise_px``), ``depths``,
+    ``visibility``, ``command_scale``), ``applied_camera_twist`` and, with noise,
+    ``true_image_points`` (the exact projection).
 
     Args:
         scenario: a Scenario.
@@ -142,15 +160,24 @@ def build(scenario, *, meshcat=None):
     X_WC = camera.GetOutputPort("X_WC")
     projector, measurements = AddPointSensor(
         builder, p_OP=setup.p_OP, X_WO=X_WO, camera=setup.camera, X_WC=X_WC)
+    extra = {"applied_camera_twist": camera.GetOutputPort("applied_camera_twist")}
+    if scenario.feature_noise_px > 0.0:
+        noise = builder.AddNamedSystem("feature_noise", FeatureNoise.FromPixels(
+            num_features=measurements.features.size(), std_px=scenario.feature_noise_px,
+            focal_length_px=setup.camera.focal_x, period=scenario.period,
+            seed=scenario.noise_seed))
+        builder.Connect(measurements.features, noise.GetInputPort("features"))
+        extra["true_image_points"] = measurements.features
+        measurements = dataclasses.replace(
+            measurements, features=noise.GetOutputPort("noisy_features"))
     scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
                                  measurements=measurements,
                                  camera_twist_input=camera.GetInputPort("camera_twist"),
-                                 applied_twist=camera.GetOutputPort("applied_camera_twist"))
+                                 applied_twist=camera.GetOutputPort("applied_camera_twist"),
+                                 camera=setup.camera)
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=measurements.X_CO, X_WC=X_WC,
-                      command_scale=camera.GetOutputPort("command_scale"), extra={
-                          "applied_camera_twist":
-                              camera.GetOutputPort("applied_camera_twist")})
+                      command_scale=camera.GetOutputPort("command_scale"), extra=extra)
     view = None
     if meshcat is not None:
         view = _add_meshcat(builder, meshcat, setup, X_WO, X_WC, scenario.period)

@@ -250,6 +250,24 @@ def se3_exp(v_c, dt):
     return homogeneous(R, (J @ v[..., None])[..., 0])
 
 
+def se3_log(X):
+    """The body twist·time ξ = (v dt, ω dt) with se3_exp(ξ, 1) = X (4×4, or a
+    batch): the constant twist that moves a frame by X in one unit of time.
+
+    ω dt is the θu of R (|θ| < π); v dt = J⁻¹ t, J the matrix of ``se3_exp``'s
+    translation, invertible there. ``se3_log(X_prev⁻¹ X_now) / T`` is the twist a
+    frame realised over a period T.
+    """
+    X = np.asarray(X, dtype=float)
+    w = theta_u_from_rotation(X[..., :3, :3])
+    theta = np.linalg.norm(w, axis=-1)
+    _, mcosc, msinc = _angle_functions(theta)
+    W = skew(w)
+    J = np.eye(3) + mcosc[..., None, None] * W + msinc[..., None, None] * (W @ W)
+    v = np.linalg.solve(J, X[..., :3, 3:])[..., 0]
+    return np.concatenate([v, w], axis=-1)
+
+
 def _se3_exp_single(xi):
     """exp of one twist·dt, in scalars: R = cos θ I + sinc W + mcosc w wᵀ and
     t = (sinc I + mcosc W + msinc w wᵀ) v, the same maps as the batched path."""

@@ -127,3 +127,13 @@ def test_shipped_arm_yaml_runs_as_before(name):
     Z = trace[trace.columns_with_prefix("Z")]
     assert (summary["min_depth"], summary["max_depth"]) == (Z.min(), Z.max())
     assert 0.5 < Z.min() and Z.max() < 0.75
+
+
+def test_the_lqg_law_runs_on_the_rendered_arm_and_converges():
+    # arm_lqg.yaml: the demo with law: !Lqg (34.5.1) on the dynamic arm.
+    scenario = arm_ibvs.load_scenario(filename=DIAGRAMS / "arm_lqg.yaml")
+    assert type(scenario.law).__name__ == "Lqg" and scenario.dynamics == "dynamic"
+    summary = arm_ibvs.simulate(scenario).summary
+    assert summary["status"] == "converged", summary
+    assert summary["final_pose_error_mm"] < 1.0 and summary["final_pose_error_deg"] < 0.1
+    assert summary["gain_solves"] >= 1

@@ -21,7 +21,10 @@ X_CdO = homogeneous(np.eye(3), [0.0, 0.0, 0.75])
 # the image, the mean becomes singular (huge twists, then the depth limit).
 ENDS = {"free_camera_rot180_current.yaml": "diverged",
         "free_camera_rot180_desired.yaml": "features_lost",
-        "free_camera_rot180_mean.yaml": "diverged"}
+        "free_camera_rot180_mean.yaml": "diverged",
+        # Noisy points: the measured ‖e‖ never falls below the noise, so the run
+        # is the 60 s it is judged over (test_diagram_free_camera_lqg).
+        "free_camera_lqg.yaml": "max_steps"}
 
 
 def _run(name, **changes):

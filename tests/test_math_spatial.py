@@ -350,3 +350,17 @@ def test_inverse_pose_and_homogeneous():
     npt.assert_allclose(X @ Xi, np.broadcast_to(np.eye(4), X.shape), atol=1e-14)
     npt.assert_allclose(Xi, np.linalg.inv(X), atol=1e-14)
     npt.assert_array_equal(Xi[:, 3], np.tile([0.0, 0.0, 0.0, 1.0], (3, 1)))
+
+
+def test_se3_log_inverts_se3_exp():
+    # The twist·time of a known exponential comes back, single and batched; a
+    # rotation near π too (θ < π), and the identity gives zero.
+    from drake_vs.spatial import se3_log
+
+    rng = np.random.default_rng(34)
+    twists = rng.normal(size=(20, 6))
+    twists[0, 3:] = [0.0, 0.0, 3.1]  # θ close to π.
+    for v in twists:
+        np.testing.assert_allclose(se3_log(se3_exp(v, 0.5)), 0.5 * v, atol=1e-12)
+    np.testing.assert_allclose(se3_log(se3_exp(twists, 0.25)), 0.25 * twists, atol=1e-12)
+    np.testing.assert_array_equal(se3_log(np.eye(4)), np.zeros(6))

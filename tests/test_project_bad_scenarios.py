@@ -50,6 +50,13 @@ CASES = {
     "stop_error": ("small", INF, -1.0),
     "divergence_depth_ratio": (True, NAN, 1.0),
     "max_wall_s": ("1 min", NAN, 0.0),  # .inf is allowed: no limit.
+    "law": (3, SKIP, {"_tag": "!Pid"}),  # A mapping; an unknown tag.
+    # The laws (law_configs): Lqg.
+    "state_weight": ("heavy", INF, 0.0),
+    "input_weight": ([1.0], NAN, -1.0),
+    "measurement_noise_px": ("1 px", INF, 0.0),
+    "process_noise_ratio": ("small", NAN, 2.0),
+    "resolve_threshold": ("often", INF, -0.1),
     # free_camera.Scenario.
     "target_points": ("square", [NAN3, [0.1, 0, 0], [0, 0.1, 0]],
                       [[0.0, 0.0, 0.0]] * 4),
@@ -59,6 +66,8 @@ CASES = {
     "camera": ("hd", SKIP, SKIP),  # A mapping: CameraIntrinsics' cases.
     "max_linear_speed": ("fast", NAN, 0.0),
     "max_angular_speed": ([1.0], NAN, -1.0),
+    "feature_noise_px": ("noisy", NAN, 50.0),
+    "noise_seed": (1.5, INF, -1),
     # CameraIntrinsics.
     "width": (640.5, INF, 8),
     "height": ("480", INF, 100_000),  # 640 × 100 000 pixels.

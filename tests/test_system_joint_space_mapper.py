@@ -406,3 +406,21 @@ def test_closed_loop_with_an_integrator_moves_the_camera_by_the_twist():
         twist_matrix(v_c * T))
     npt.assert_allclose(_X_WC(plant, plant_context, arm, camera, q_T), X_expected,
                         atol=1e-6)
+
+
+def test_joint_mode_passes_q_dot_through_the_limits_only():
+    limits = np.array([0.5, 0.4, 0.3, 0.6, 0.7, 0.8])
+    plant, arm, camera, joints = _six_dof(velocity_limits=limits)
+    mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
+                              mode="joint")
+    assert mapper.GetInputPort("joint_velocity").size() == 6
+    assert not mapper.HasInputPort("camera_twist")
+    inside = 0.5 * limits * np.array([1, -1, 1, -1, 1, -1])
+    qdot, sigma = _evaluate(mapper, Q6, joint_velocity=inside)
+    np.testing.assert_array_equal(qdot, inside)
+    J = _reference_jacobian(plant, arm, camera, joints, Q6)
+    assert sigma == pytest.approx(np.linalg.svd(J, compute_uv=False)[-1], rel=1e-12)
+    qdot, _ = _evaluate(mapper, Q6, joint_velocity=4 * inside)  # Twice the limits.
+    np.testing.assert_allclose(qdot, 2 * inside, rtol=1e-12)
+    qdot, _ = _evaluate(mapper, Q6, joint_velocity=[np.nan, 0, 0, 0, 0, 0])
+    np.testing.assert_array_equal(qdot, np.zeros(6))

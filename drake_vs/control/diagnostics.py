@@ -35,6 +35,8 @@ def interaction_diagnostics(L, rcond=DEFAULT_RCOND):
 
 
 def _min_symmetric_eigenvalue(M):
+    if M.ndim == 2:  # One sample (every step of a loop): no batch overhead.
+        return float(np.linalg.eigvalsh(M + M.T)[0]) / 2.0
     return np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, -1, -2)))[..., 0]
 
 
@@ -109,22 +111,26 @@ def servo_diagnostics(L_hat, L_hat_pinv, L_e=None, rcond=DEFAULT_RCOND):
     at the current pose. For k > 6 the global margin is at most 0: L_e L̂⁺ (k×k)
     has rank ≤ 6, so (34.13) cannot hold; for L̂ = L_e it is the projector onto
     the range of L_e, eigenvalues {0, 1}, margin 0."""
+    # One sample of a loop: written for one (k, 6) L̂, every step, without the
+    # batched helpers' per-call overhead (the same values as
+    # interaction_diagnostics, padded_singular_values, motion_perceptibility).
     L_hat = np.asarray(L_hat, dtype=float)
-    diagnostics = interaction_diagnostics(L_hat, rcond)
-    if np.all(np.isfinite(diagnostics.singular_values)):
-        sv = padded_singular_values(diagnostics.singular_values)
-        w = float(motion_perceptibility(diagnostics.singular_values, diagnostics.rank))
-    else:
-        sv, w = np.zeros(CAMERA_DOF), 0.0
+    sv, w = np.zeros(CAMERA_DOF), 0.0
+    finite = bool(np.isfinite(L_hat).all())  # LAPACK is never handed a NaN.
+    if finite and L_hat.size:
+        found = np.linalg.svd(L_hat, compute_uv=False)
+        sv[:min(found.size, CAMERA_DOF)] = found[:CAMERA_DOF]
+        rank = int(np.count_nonzero(found > rcond * found[0]))
+        w = float(np.prod(found)) if rank == found.size == CAMERA_DOF else 0.0
     margins, valid, error = np.zeros(2), 0.0, 0.0
     if L_e is not None:
         L_hat_pinv = np.asarray(L_hat_pinv, dtype=float)
         L_e = np.asarray(L_e, dtype=float)
         # eigvalsh is LAPACK: never hand it a NaN or inf (it may not return).
-        if np.all(np.isfinite(L_hat_pinv)) and np.all(np.isfinite(L_e)):
+        if np.isfinite(L_hat_pinv).all() and np.isfinite(L_e).all():
             found = stability_margins(L_hat_pinv, L_e)
             margins, valid = np.array([found["local"], found["global_"]]), 1.0
             scale = np.linalg.norm(L_e)
-            if np.all(np.isfinite(L_hat)) and scale > 0.0:
+            if finite and scale > 0.0:
                 error = float(np.linalg.norm(L_hat - L_e) / scale)
     return ServoDiagnosticsSample(sv, w, margins, valid, error)

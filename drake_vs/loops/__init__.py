@@ -11,23 +11,23 @@ twist into motion (``AddFreeCamera``, ``AddEyeInHandArm``).
 from drake_vs.loops import scheme_configs
 from drake_vs.loops.built import BuiltLoop
 from drake_vs.loops.compose import AddServoScheme, ExportLoopOutputs
+from drake_vs.loops.laws import add_servo_law
 from drake_vs.loops.outputs import OUTPUT_FILES, run_and_write
 from drake_vs.loops.ports import Goal, Measurements, SchemePorts
 from drake_vs.loops.robots import AddEyeInHandArm, AddFreeCamera
 from drake_vs.loops.runner import (
-    RunResult,
     ServoRun,
     pixel_error_rms,
     run_built_loop,
     run_servo_loop,
-    summarize_run,
     trace_columns,
 )
 from drake_vs.loops.scenario import ServoSettings, load_scenario_file
 from drake_vs.loops.scene_checks import check_points_visible, depth_limit
-from drake_vs.loops.schemes import add_scheme, add_servo_law
+from drake_vs.loops.schemes import add_scheme
 from drake_vs.loops.sensors import AddDiskCamera, AddPointSensor
 from drake_vs.loops.status import EXIT_CODES, RunStatus
+from drake_vs.loops.summary import RunResult, summarize_run
 
 __all__ = [
     "AddDiskCamera",

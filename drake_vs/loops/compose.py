@@ -2,26 +2,28 @@
 and the outputs every loop exports for the runner."""
 
 from drake_vs.loops.estimated_interaction import add_probing_to_command
-from drake_vs.loops.schemes import add_scheme, add_servo_law
+from drake_vs.loops.laws import add_servo_law
+from drake_vs.loops.schemes import add_scheme
 from drake_vs.systems import ServoDiagnostics
 
 __all__ = ["AddServoScheme", "ExportLoopOutputs"]
 
 
 def AddServoScheme(builder, *, settings, goal, measurements, camera_twist_input=None,
-                   applied_twist=None):
+                   applied_twist=None, camera=None):
     """Adds ``settings.scheme`` on ``measurements`` and its law, and connects the
     commanded twist (the law's, plus the probes of an L̂ learned from motion,
     34.2.9) to the robot's ``camera_twist_input`` if given (a robot that reads the
     law otherwise connects it itself). ``applied_twist``, the robot's output of
-    the twist it applied, feeds an L̂ learned from motion.
+    the twist it applied, feeds an L̂ learned from motion; ``camera`` (the
+    PinholeCamera measured with) converts an LQG law's noise from pixels.
 
     Returns:
         (SchemePorts, with ``commanded_twist`` set; the law's system with
         ``camera_twist``, ``error``, ``status``).
     """
     scheme = add_scheme(builder, settings.scheme, goal, measurements, settings)
-    law = add_servo_law(builder, scheme, settings)
+    law = add_servo_law(builder, scheme, settings, camera)
     scheme.commanded_twist = add_probing_to_command(builder, scheme, law, applied_twist)
     if camera_twist_input is not None:
         builder.Connect(scheme.commanded_twist, camera_twist_input)
@@ -37,7 +39,7 @@ def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, command
     trace), ``X_WC``, ``image_points``, ``depths``, ``visibility`` (the sensor's),
     ``command_scale`` (the robot's: the fraction of the law's command it
     executed, 1 as commanded, below 1 clipped, 0 rejected or blocked), the law's
-    ``gain`` where it has one, ServoDiagnostics' ``singular_values``,
+    ``gain`` and ``gain_solves`` (LQG) where it has them, ServoDiagnostics' ``singular_values``,
     ``perceptibility``, ``stability_margins``, ``margins_valid`` and
     ``interaction_error`` where the scheme has an L̂, and ``extra`` (name → port)."""
     commanded = scheme.commanded_twist
@@ -53,8 +55,9 @@ def ExportLoopOutputs(builder, *, scheme, law, measurements, X_CO, X_WC, command
     ports.update(X_CO=X_CO, X_WC=X_WC, image_points=measurements.features,
                  depths=measurements.depths, visibility=measurements.visibility,
                  command_scale=command_scale)
-    if law.HasOutputPort("gain"):
-        ports["gain"] = law.GetOutputPort("gain")
+    for name in ("gain", "gain_solves"):
+        if law.HasOutputPort(name):
+            ports[name] = law.GetOutputPort(name)
     if scheme.interaction_matrix is not None and scheme.interaction_matrix_pinv is not None:
         ports.update(_add_diagnostics(builder, scheme))
     ports.update(extra or {})

@@ -1,11 +1,15 @@
-"""The law's gain as a scenario gives it: a number λ, or ``!Adaptive {…}``, ViSP's
-adaptive gain λ(‖e‖∞) (34.5.1), turned into what the laws take."""
+"""The law as a scenario gives it: its gain — a number λ, or ``!Adaptive {…}``,
+ViSP's adaptive gain λ(‖e‖∞) (34.5.1) — and which law, ``!Proportional {}`` (the
+default, v = −λ L̂⁺ e) or ``!Lqg {…}`` (34.5.1, [43], [44]), turned into what the
+laws take."""
 
 import dataclasses
 
+from drake_vs.checks import check_non_negative, check_positive
 from drake_vs.control.law import AdaptiveGain
 
-__all__ = ["Adaptive", "GainConfig", "law_gain", "largest_gain"]
+__all__ = ["Adaptive", "GainConfig", "LawConfig", "Lqg", "Proportional", "law_gain",
+           "largest_gain"]
 
 
 @dataclasses.dataclass
@@ -44,3 +48,47 @@ def law_gain(gain):
 def largest_gain(gain):
     """The largest λ a law may use (λ0 for an adaptive gain), for λ·period < 2."""
     return gain.gain_at_zero if isinstance(gain, Adaptive) else gain
+
+
+@dataclasses.dataclass
+class Proportional:
+    """The law v = −λ L̂⁺ e (34.4), or the scheme's own (partitioned, switching)."""
+
+    def Validate(self, prefix="law"):
+        pass
+
+
+@dataclasses.dataclass
+class Lqg:
+    """The LQG servo (34.5.1; ``drake_vs.systems.LqgServoController``): a
+    steady-state Kalman filter on the measured features and the LQR law on the
+    task coordinates x = L̂⁺ê, which trades the error against the robot's motion.
+
+    Q = ``state_weight`` I₆ and R = ``input_weight`` I₆ weigh x and the twist;
+    ``input_weight`` 0 takes the R at which the LQR gain is the scenario's λ
+    (``drake_vs.control.lqg.input_weight_for_gain``). The filter assumes the
+    features' noise ``measurement_noise_px`` [px] and a model error per period of
+    ``process_noise_ratio`` × that (its bandwidth: the smaller, the more it
+    smooths and the slower it follows). It re-solves its gain when L̂ has changed
+    by ``resolve_threshold`` (relative) since the last solve.
+    """
+
+    state_weight: float = 1.0
+    input_weight: float = 0.0
+    measurement_noise_px: float = 1.0
+    process_noise_ratio: float = 1e-3
+    resolve_threshold: float = 0.05
+
+    def Validate(self, prefix="law"):
+        check_positive(f"{prefix}.state_weight", self.state_weight)
+        check_non_negative(f"{prefix}.input_weight", self.input_weight)
+        check_positive(f"{prefix}.measurement_noise_px", self.measurement_noise_px)
+        if not 0.0 < check_positive(f"{prefix}.process_noise_ratio",
+                                    self.process_noise_ratio) <= 1.0:
+            raise ValueError(f"{prefix}.process_noise_ratio: must be in (0, 1], got "
+                             f"{self.process_noise_ratio!r}")
+        check_non_negative(f"{prefix}.resolve_threshold", self.resolve_threshold)
+
+
+# A scenario's ``law``.
+LawConfig = Proportional | Lqg

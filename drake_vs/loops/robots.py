@@ -8,13 +8,25 @@ joint-space law on e and L̂ (34.38).
 import numpy as np
 from pydrake.systems.primitives import ZeroOrderHold
 
-from drake_vs.systems import FreeFlyingCamera, JointSpaceMapper
+from drake_vs.checks import check_choice
+from drake_vs.loops import scheme_configs
+from drake_vs.loops.estimated_interaction import is_estimated
+from drake_vs.loops.law_configs import Adaptive, Lqg
+from drake_vs.systems import (
+    FreeFlyingCamera,
+    JointSpaceMapper,
+    RealizedJointVelocity,
+    RealizedTwist,
+)
 
-__all__ = ["JOINT_LAWS", "AddEyeInHandArm", "AddFreeCamera"]
+__all__ = ["JOINT_LAWS", "AddEyeInHandArm", "AddFreeCamera", "AddRealizedMotion",
+           "check_joint_law"]
 
-# How an arm follows the scheme: q̇ = J⁺ v_c from the law's twist, or
-# q̇ = −λ Ĵ_s⁺ e with Ĵ_s = L̂ ᶜX_N J(q) (34.38).
-JOINT_LAWS = ("twist", "direct")
+# How an arm follows the scheme: q̇ = J⁺ v_c from the law's twist, q̇ =
+# −λ Ĵ_s⁺ e with Ĵ_s = L̂ ᶜX_N J(q) (34.38), or q̇ = −λ Ĵ_s⁺ e with Ĵ_s learned
+# from (Δq, Δs) (the end of 34.9: no intrinsics, depth or arm model), which the
+# law's "twist" then is.
+JOINT_LAWS = ("twist", "direct", "estimated")
 
 
 def AddFreeCamera(builder, *, period, X_WC_initial, max_linear_speed, max_angular_speed):
@@ -31,6 +43,8 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
     and returns it.
 
     ``joint_law="twist"``: the mapper reads the law's ``camera_twist`` (34.35).
+    ``"estimated"``: the law's output is q̇ itself (its L̂ is Ĵ_s, learned from the
+    joints' motion), which the mapper only keeps to the limits.
     ``"direct"``: it reads the law's sampled ``error`` and the scheme's L̂, held
     over the period, and applies q̇ = −λ Ĵ_s⁺ e (34.38; λ = ``gain``); the law's
     twist is then only recorded. Either way the mapper sees q sampled at the
@@ -43,8 +57,7 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
     Args:
         scheme: the SchemePorts; law: the system with ``camera_twist``, ``error``.
     """
-    if joint_law not in JOINT_LAWS:
-        raise ValueError(f"joint_law: unknown {joint_law!r}; expected one of {JOINT_LAWS}")
+    check_choice("joint_law", joint_law, JOINT_LAWS)
     direct = joint_law == "direct"
     if direct and scheme.interaction_matrix is None:
         raise ValueError("joint_law: 'direct' needs a scheme with an interaction "
@@ -57,8 +70,9 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         position_limit_time_constant=position_limit_time_constant,
         position_lower_limits=station.position_lower_limits,
         position_upper_limits=station.position_upper_limits,
-        near_limit_angle=near_limit_angle, mode=joint_law, num_features=k if direct else None,
-        gain=gain if direct else None))
+        near_limit_angle=near_limit_angle,
+        mode="joint" if joint_law == "estimated" else joint_law,
+        num_features=k if direct else None, gain=gain if direct else None))
     sampled_q = builder.AddNamedSystem("sampled_position", ZeroOrderHold(
         period, station.plant.num_positions(station.arm)))
     builder.Connect(station.position, sampled_q.get_input_port())
@@ -73,6 +87,49 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         builder.Connect(law.GetOutputPort("error"), mapper.GetInputPort("error"))
     else:
         builder.Connect(scheme.commanded_twist or law.GetOutputPort("camera_twist"),
-                        mapper.GetInputPort("camera_twist"))
+                        mapper.GetInputPort("joint_velocity" if joint_law == "estimated"
+                                            else "camera_twist"))
     builder.Connect(mapper.GetOutputPort("velocity_command"), station.velocity_command)
     return mapper
+
+
+def check_joint_law(joint_law, scheme, gain, law=None):
+    """Raises ValueError (naming ``joint_law`` or ``gain``) unless the arm's
+    ``joint_law`` fits the scheme config, the gain and the law config."""
+    check_choice("joint_law", joint_law, JOINT_LAWS)
+    estimated = is_estimated(scheme)
+    if joint_law == "direct":
+        if isinstance(scheme, (scheme_configs.Partitioned, scheme_configs.Switching)):
+            raise ValueError(f"joint_law: 'direct' needs L̂, and {scheme.name} has a law "
+                             f"of its own")
+        if isinstance(gain, Adaptive):
+            raise ValueError("gain: joint_law 'direct' takes a constant gain λ, not "
+                             "!Adaptive")
+        if estimated:
+            raise ValueError("joint_law: 'direct' maps L̂ through the arm's Jacobian; "
+                             "for an L̂ learned from motion use 'twist' or 'estimated'")
+        if isinstance(law, Lqg):
+            raise ValueError("joint_law: 'direct' is a law of its own; law: !Lqg needs "
+                             "'twist' or 'estimated'")
+    if joint_law == "estimated" and not (estimated and scheme.numerical.initial == "probing"):
+        raise ValueError("joint_law: 'estimated' learns Ĵ_s from the joints' motion: it "
+                         "needs a scheme with interaction: batch or broyden, started by "
+                         "probing")
+
+
+def AddRealizedMotion(builder, *, scheme, period, joint_law, position, X_WC):
+    """What an L̂ learned from motion (34.2.9) pairs with Δs on an arm: the
+    camera's twist realised over each period, from its pose ``X_WC`` (a dynamic
+    arm lags its command), or for joint_law "estimated" the joints' velocities
+    from ``position`` (no arm model). Returns its port; None for an analytic L̂
+    (``scheme`` its config)."""
+    if not is_estimated(scheme):
+        return None
+    if joint_law == "estimated":
+        motion = builder.AddNamedSystem("realized_joint_velocity", RealizedJointVelocity(
+            period=period, num_positions=position.size()))
+        builder.Connect(position, motion.GetInputPort("position"))
+        return motion.GetOutputPort("applied_velocity")
+    motion = builder.AddNamedSystem("realized_twist", RealizedTwist(period=period))
+    builder.Connect(X_WC, motion.GetInputPort("X_WC"))
+    return motion.GetOutputPort("applied_twist")

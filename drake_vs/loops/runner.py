@@ -21,12 +21,10 @@ from drake_vs.spatial import theta_u_from_rotation
 __all__ = [
     "OPTIONAL_RECORDED",
     "RECORDED_PORTS",
-    "RunResult",
     "ServoRun",
     "pixel_error_rms",
     "run_built_loop",
     "run_servo_loop",
-    "summarize_run",
     "trace_columns",
 ]
 
@@ -34,7 +32,8 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
                   "image_points", "depths")
 
 # Outputs recorded when a diagram exports them, each with its trace columns: the
-# switching scheme's active law, the law's gain λ, the robot's ``command_scale``
+# switching scheme's active law, the law's gain λ (and an LQG law's count of
+# gain solves), the robot's ``command_scale``
 # (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
 # (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, and
 # the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
@@ -43,6 +42,7 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
 OPTIONAL_RECORDED = {
     "active_law": ["active_law"],
     "gain": ["gain"],
+    "gain_solves": ["gain_solves"],
     "command_scale": ["command_scale"],
     "limited_joint": ["limited_joint"],
     "probing": ["probing"],
@@ -69,19 +69,13 @@ class ServoRun:
     message: str | None = None
 
 
-@dataclasses.dataclass
-class RunResult:
-    """A simulated scenario: its trace and summary (the summary.json fields)."""
-
-    trace: Trace
-    summary: dict
-
-
-def trace_columns(num_features, num_points, num_positions=0, optional=()):
+def trace_columns(num_features, num_points, num_positions=0, optional=(),
+                  true_pixels=False):
     """The trace's columns: ViSP's row layout, then status, conditioning (NaN for
     a law without an L̂), the target points in pixels (u_i, v_i), their depths,
     the RMS pixel error, for an arm its joint positions q1 … qn, and the optional
-    scalars present (OPTIONAL_RECORDED)."""
+    scalars present (OPTIONAL_RECORDED), and with ``true_pixels`` the RMS pixel
+    error of the exact projection where the measurements are noisy."""
     return (
         ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
          "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
@@ -92,6 +86,7 @@ def trace_columns(num_features, num_points, num_positions=0, optional=()):
         + ["pixel_error_rms"]
         + [f"q{i + 1}" for i in range(num_positions)]
         + list(optional)
+        + (["true_pixel_error_rms"] if true_pixels else [])
     )
 
 
@@ -158,13 +153,15 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     for optional_port, offset in zip(optional_ports, offsets):
         (measured_ports if optional_port.get_name() in _READ_WITH_MEASUREMENTS
          else commanded_ports).append((optional_port, offset, optional_port.size()))
+    true_port = (diagram.GetOutputPort("true_image_points")
+                 if diagram.HasOutputPort("true_image_points") else None)
     k_s = port["features"].size()
     n = port["depths"].size()
     n_q = q_port.size() if q_port else 0
     n_o = len(optional)
     # Raw samples, one row each: t, v (6), ‖e‖, X_CO as 3×4, s, status, cond,
     # points, Z, q, optional. Grown by doubling: never sized by max_steps.
-    cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o])
+    cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o, 2 * n if true_port else 0])
     raw = np.empty((min(max_steps, 256), cols[-1]))
     status, message, recorded = RunStatus.MAX_STEPS, None, 0
     deadline = time.monotonic() + max_wall_s
@@ -189,6 +186,8 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
             row[cols[8]:cols[9]] = Z = port["depths"].Eval(context)
             if q_port:
                 row[cols[9]:cols[10]] = q_port.Eval(context)
+            if true_port:
+                row[cols[11]:cols[12]] = true_port.Eval(context)
             for optional_port, offset, size in measured_ports:
                 row[cols[10] + offset:cols[10] + offset + size] = optional_port.Eval(context)
             simulator.AdvancePendingEvents()  # The controller samples at t_k.
@@ -236,7 +235,7 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     except Exception as e:  # The simulator's (or a system's) failure ends the run.
         status, message = RunStatus.SIMULATION_FAILED, f"{type(e).__name__}: {e}"
     raw = raw[:recorded]
-    columns = trace_columns(k_s, n, n_q, optional)
+    columns = trace_columns(k_s, n, n_q, optional, true_pixels=true_port is not None)
     if recorded == 0:  # Failed before its first sample: an empty trace.
         return ServoRun(Trace(columns), status, message)
     X_CO = raw[:, cols[3]:cols[4]].reshape(-1, 3, 4)
@@ -245,8 +244,10 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
         np.arange(len(raw)), raw[:, :cols[3]], X_CO[:, :, 3],
         theta_u_from_rotation(X_CO[:, :, :3]), raw[:, cols[4]:cols[7]],
         pixels.reshape(len(raw), -1), raw[:, cols[8]:cols[9]],
-        pixel_error_rms(pixels, desired_pixels), raw[:, cols[9]:],
-    ])
+        pixel_error_rms(pixels, desired_pixels), raw[:, cols[9]:cols[11]],
+    ] + ([pixel_error_rms(camera.normalized_to_pixel(
+        raw[:, cols[11]:cols[12]].reshape(len(raw), n, 2)), desired_pixels)]
+         if true_port else []))
     return ServoRun(Trace.FromArray(columns, data), status, message)
 
 
@@ -286,29 +287,3 @@ def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True)
         camera=built.camera, depth_limit=built.depth_limit, desired_pixels=goal_pixels,
         stop_when_lost=stop_when_lost, simulator_hook=simulator_hook,
         joint_limit=built.joint_limit, max_wall_s=settings.max_wall_s)
-
-
-def summarize_run(run, settings=None):
-    """The summary fields every loop reports, from a ServoRun; with ``settings``
-    (the scenario) also its diagram, scheme and the scheme's L̂ mode. A run that
-    recorded no sample reports NaN values; ``message`` says why a run failed or
-    was interrupted (None otherwise)."""
-    trace = run.trace
-    named = {} if settings is None else {
-        "diagram": settings.diagram, "scheme": settings.scheme.name,
-        "interaction": getattr(settings.scheme, "interaction", None)}
-
-    def last(name, reduce=lambda column: column[-1]):
-        column = trace[name]
-        return float(reduce(column)) if column.size else float("nan")
-
-    depths = trace.columns_with_prefix("Z")
-    return {
-        **named,
-        "status": str(run.status), "message": run.message, "steps": len(trace),
-        "final_time": last("t"),
-        "initial_error": last("e_norm", lambda column: column[0]),
-        "final_error": last("e_norm"),
-        "final_pixel_error_rms": last("pixel_error_rms"),
-        "min_depth": last(depths, np.min), "max_depth": last(depths, np.max),
-    }

@@ -10,8 +10,15 @@ import yaml
 from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
 from drake_vs.checks import check_integer, check_non_negative, check_positive, check_range
-from drake_vs.loops.law_configs import Adaptive, GainConfig, largest_gain
-from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
+from drake_vs.loops.law_configs import (
+    Adaptive,
+    GainConfig,
+    LawConfig,
+    Lqg,
+    Proportional,
+    largest_gain,
+)
+from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig, Switching
 from drake_vs.loops.yaml_checks import check_unique_keys, check_yaml_types, yaml_error_text
 
 __all__ = ["MAX_STEPS", "PERIOD_RANGE", "ServoSettings", "load_scenario_file"]
@@ -59,6 +66,7 @@ class ServoSettings:
     diagram: str = ""
     scheme: SchemeConfig = dataclasses.field(default_factory=IbvsPoints)
     gain: GainConfig = 0.5
+    law: LawConfig = dataclasses.field(default_factory=Proportional)
     period: float = 0.04
     max_steps: int = 1000
     stop_error: float = 1e-6
@@ -92,6 +100,16 @@ class ServoSettings:
                              f"{', '.join(c.__name__ for c in SCHEME_CONFIGS)}), got "
                              f"{self.scheme!r}")
         self.scheme.Validate("scheme")
+        if not isinstance(self.law, (Proportional, Lqg)):
+            raise ValueError(f"law: expected !Proportional {{}} or !Lqg {{…}}, got "
+                             f"{self.law!r}")
+        self.law.Validate("law")
+        if isinstance(self.law, Lqg) and getattr(self.scheme, "gain_fields", None):
+            raise ValueError(f"law: !Lqg needs the scheme's L̂, and {self.scheme.name} "
+                             f"has a law of its own")
+        if isinstance(self.law, Lqg) and isinstance(self.scheme, Switching):
+            raise ValueError("law: !Lqg needs the scheme's L̂, and switching has a law "
+                             "of its own")
         name = "gain.gain_at_zero" if isinstance(self.gain, Adaptive) else "gain"
         gains = {name: largest_gain(self.gain)} | {f"scheme.{name}": getattr(self.scheme, name)
                                        for name in getattr(self.scheme, "gain_fields", ())}

@@ -74,7 +74,9 @@ class NumericalInteraction:
     ``amplitude`` (m and rad over one period), ``pattern`` "symmetric" (±,
     central differences, O(δ²)) or "one_sided" (O(δ)), each there and back
     (``drake_vs.systems.NumericalInteractionEstimator``). Broyden: the update
-    speed ``alpha`` in (0, 1], skipped for a motion below ``min_motion``;
+    speed ``alpha`` in (0, 1], each update once the motion since the last one
+    reaches ``min_motion`` (m and rad; small motions add up, so Δs outgrows the
+    features' noise);
     started from probing or (``initial``) from the analytic L at the start or the
     goal with the depths × ``depth_scale``.
     """

@@ -14,6 +14,7 @@ from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from drake_vs.systems.lqg_servo_controller import LqgServoController
 from drake_vs.systems.numerical_interaction_estimator import NumericalInteractionEstimator
 from drake_vs.systems.point_projector import PointProjector
+from drake_vs.systems.realized_motion import RealizedJointVelocity, RealizedTwist
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
 from drake_vs.systems.servo_diagnostics import ServoDiagnostics
@@ -39,6 +40,8 @@ __all__ = [
     "PointProjector",
     "PoseEstimator",
     "PoseFeatures",
+    "RealizedJointVelocity",
+    "RealizedTwist",
     "ServoDiagnostics",
     "StereoDepthEstimator",
     "SwitchingController",

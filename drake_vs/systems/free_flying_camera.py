@@ -65,7 +65,8 @@ class FreeFlyingCamera(LeafSystem):
             "applied_camera_twist", 6, self._CalcAppliedTwist,
             prerequisites_of_calc={self._twist_port.ticket()})
         self.DeclareVectorOutputPort(
-            "command_scale", 1, self._CalcCommandScale, prerequisites_of_calc={self._twist_port.ticket()})
+            "command_scale", 1, self._CalcCommandScale,
+            prerequisites_of_calc={self._twist_port.ticket()})
         self._pose_port = self.DeclareAbstractOutputPort(
             "X_WC", rigid_transform_value, self._CalcPose,
             prerequisites_of_calc={

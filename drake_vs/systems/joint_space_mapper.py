@@ -20,6 +20,7 @@ class JointSpaceMapper(Diagram):
         name: JointSpaceMapper
         input_ports:
         - camera_twist   (mode="twist")
+        - joint_velocity (mode="joint")
         - error          (mode="direct")
         - interaction_matrix   (mode="direct")
         - position
@@ -48,6 +49,9 @@ class JointSpaceMapper(Diagram):
 
     mode="twist": q̇ = J⁺_μ v_c + (I − J⁺J)(−k ∇h), with v_c = (v, ω) in the camera
     frame on ``camera_twist``.
+
+    mode="joint": q̇ on ``joint_velocity`` as it is (a law that computes q̇
+    itself, from a numerical Ĵ_s: the end of 34.9), only kept to the limits below.
 
     mode="direct": q̇ = −λ Ĵ_s⁺ e + (I − Ĵ_s⁺Ĵ_s)(−k ∇h) (34.38 without ∂e/∂t),
     with Ĵ_s = L̂ J_vw, e on ``error`` (k) and L̂ on ``interaction_matrix`` (k×6,
@@ -101,7 +105,7 @@ class JointSpaceMapper(Diagram):
             may pass limits a margin inside them).
         near_limit_angle: how close [rad] to a position limit a clipped joint
             counts as blocked by it (``limited_joint``).
-        mode: "twist" or "direct".
+        mode: "twist", "joint" or "direct".
         num_features: k, the error size (mode="direct" only).
         gain: λ > 0 (mode="direct" only); a numeric parameter of the context
             (``set_gain``).

@@ -27,7 +27,7 @@ from drake_vs.systems._ports import PackedLayout
 
 __all__ = ["JointVelocity"]
 
-_MODES = ("twist", "direct")
+_MODES = ("twist", "direct", "joint")
 
 
 class JointVelocity(LeafSystem):
@@ -97,10 +97,12 @@ class JointVelocity(LeafSystem):
             raise ValueError("velocity limits must satisfy lower ≤ 0 ≤ upper")
 
         prerequisites = set()
-        if mode == "twist":
+        if mode in ("twist", "joint"):
             if num_features is not None or gain is not None:
                 raise ValueError("num_features and gain are for mode='direct'")
-            self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
+            self._twist_port = (self.DeclareVectorInputPort("camera_twist", 6)
+                                if mode == "twist" else
+                                self.DeclareVectorInputPort("joint_velocity", nv))
             prerequisites.add(self._twist_port.ticket())
         else:
             self._k = check_integer("num_features", num_features, minimum=1)
@@ -159,18 +161,22 @@ class JointVelocity(LeafSystem):
                        secondary_gain=self._joint_limit_gain)
         if self._mode == "twist":
             result = joint_velocity_from_twist(J, self._twist_port.Eval(context), **options)
-            sigma = result.singular_values
+            requested, sigma = result.joint_velocity, result.singular_values
+        elif self._mode == "joint":  # q̇ given: only the limits below apply.
+            requested = self._twist_port.Eval(context)
+            if not np.all(np.isfinite(requested)):
+                requested = np.zeros(nv)
+            sigma = np.linalg.svd(J, compute_uv=False)
         else:
             L = self._L_port.Eval(context).reshape(self._k, 6)
             gain = context.get_numeric_parameter(self._gain_index).GetAtIndex(0)
-            result = direct_joint_law(
-                L @ J, self._error_port.Eval(context), gain, **options)
+            requested = direct_joint_law(
+                L @ J, self._error_port.Eval(context), gain, **options).joint_velocity
             sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
         lower, upper = self._v_lower, self._v_upper
         if self._limit_tau is not None:
             lower, upper = position_limited_velocity_bounds(
                 q, self._q_lower, self._q_upper, lower, upper, self._limit_tau)
-        requested = result.joint_velocity
         qdot, scale = scale_to_velocity_limits(requested, lower, upper)
         self.layout.write(output, velocity_command=qdot,
                           manipulability=(float(sigma[-1]),), command_scale=(scale,),

@@ -40,7 +40,8 @@ class _Estimate(LeafSystem):
         self._s_port = self.DeclareVectorInputPort("features", k)
         self._motion_port = self.DeclareVectorInputPort("applied_twist", n)
         self._L_index = self.DeclareDiscreteState(L_initial.ravel())
-        self._previous_index = self.DeclareDiscreteState(k)
+        self._previous_index = self.DeclareDiscreteState(k)  # The reference sample.
+        self._accumulated_index = self.DeclareDiscreteState(n)  # Motion since it.
         self._step_index = self.DeclareDiscreteState(1)  # Updates done so far.
         self._A_index = self.DeclareDiscreteState(max(1, n * num_columns))
         self._B_index = self.DeclareDiscreteState(max(1, k * num_columns))
@@ -94,12 +95,23 @@ class _Estimate(LeafSystem):
             if step == self.probing_periods:
                 self._FinishProbing(discrete_state)
         elif self._broyden and step >= 1:
+            # The motion since the reference sample, accumulated until it reaches
+            # min_motion: small motions add up rather than being dropped, so that
+            # Δs outgrows the features' noise before it updates L̂.
+            motion = motion + context.get_discrete_state(self._accumulated_index).value()
+            if math.isfinite(motion @ motion) and np.linalg.norm(motion) < self._min_motion:
+                discrete_state.get_mutable_vector(self._accumulated_index).SetFromVector(
+                    motion)
+                discrete_state.get_mutable_vector(self._step_index).SetAtIndex(
+                    0, step + 1.0)
+                return  # The reference sample stays.
             L = context.get_discrete_state(self._L_index).value().reshape(self._k, self._n)
-            L_new, updated = broyden_update(L, s - previous, motion, self._alpha,
-                                            self._min_motion)
+            L_new, updated = broyden_update(L, s - previous, motion, self._alpha)
             if updated:
                 discrete_state.get_mutable_vector(self._L_index).SetFromVector(
                     L_new.ravel())
+        discrete_state.get_mutable_vector(self._accumulated_index).SetFromVector(
+            np.zeros(self._n))
         discrete_state.get_mutable_vector(self._previous_index).SetFromVector(s)
         discrete_state.get_mutable_vector(self._step_index).SetAtIndex(0, step + 1.0)
 
@@ -158,8 +170,10 @@ class NumericalInteractionEstimator(Diagram):
 
     Modes: "batch": probe, then hold L̂. "broyden": from the probing (or from
     ``initial_interaction``, without probing), update L̂ every period by
-    L̂ ← L̂ + α (Δs − L̂Δv) Δvᵀ / (ΔvᵀΔv), skipped when ‖Δv‖ < ``min_motion`` or
-    a sample is not finite.
+    L̂ ← L̂ + α (Δs − L̂Δv) Δvᵀ / (ΔvᵀΔv), Δv the motion since the last update
+    and Δs the features' change over it: motions add up until ‖Δv‖ reaches
+    ``min_motion`` (so that Δs outgrows the features' noise), and an update with a
+    sample that is not finite is skipped.
 
     Args:
         period: the sampling period [s] (> 0), the robot's and the controller's.
@@ -171,7 +185,8 @@ class NumericalInteractionEstimator(Diagram):
         num_probes: N probe directions (default n: the n axes), see probe_twists.
         probe_directions: optional (N, n) probe directions.
         alpha: Broyden update speed, in (0, 1].
-        min_motion: ‖Δv‖ below which Broyden skips (≥ 0).
+        min_motion: ‖Δv‖ that the motion since the last update must reach before
+            the next (≥ 0; 0: every period).
         initial_interaction: optional (k, n) L̂ to start Broyden from (no probing).
         rcond: relative pseudo-inverse threshold.
     """

@@ -1,0 +1,28 @@
+# The demo (arm_ibvs.yaml: the dynamic Viper 850, the rendered wrist camera, taught
+# s*) with the LQG law (34.5.1): a Kalman filter on the detected disks, assumed
+# 0.3 px noisy, with a model error of 0.1 × that per period (the arm's PD lag is
+# not in its model), and the LQR on L̂⁺ê at the R of the proportional λ = 3.
+diagram: arm_ibvs
+dynamics: dynamic
+time_step: 2.0e-3
+scheme: !IbvsPoints {interaction: current}
+law: !Lqg {measurement_noise_px: 0.3, process_noise_ratio: 0.1}
+gain: 3.0
+period: 0.03333333333333333
+max_steps: 300
+stop_error: 1.0e-6
+image_size: [320, 240]
+# 45° (f ≈ 290 px at 320×240, disks ~14 px across): the final pose is within ~0.01 mm /
+# 0.01° of X_CO_desired. With 60° (f ≈ 208 px) the loop still converges but the
+# detected image stops changing over a ~0.2 mm / 0.1° set of poses (tilt about x_C
+# traded against translation along y_C), so the 0.1° test bound is not met reliably.
+fov_y_deg: 45.0
+# The camera at (−9, 7, −5) cm in the goal's camera frame (x right, y down, z along
+# the optical axis: 5 cm farther from the plate), turned 40° about its optical axis
+# and tilted by 4° and −3° about x and y; the arm's q there by inverse kinematics
+# [rad].
+q_initial: [0.14153788419716196, -1.3244218212895043, 3.003928965196089, -0.08590469783032283, 1.4795530559218, 0.8500781982050808]
+# The plate's front face 5 mm above the floor under the ready camera, turned 180°
+# about the vertical so that the ready pose sees it as RollPitchYaw(π, 0, 0).
+X_WO: {translation: [0.48, 0.0, 0.005], rotation: !Rpy {deg: [0, 0, 180]}}
+X_CO_desired: {translation: [0, 0, 0.55], rotation: !Rpy {deg: [180, 0, 0]}}
