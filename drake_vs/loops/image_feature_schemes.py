@@ -24,12 +24,16 @@ __all__ = ["IMAGE_FEATURE_SCHEMES"]
 # Image features of the measured points (s, Z) toward (s*, Z*), each a function
 # of the scheme's config returning (s, Z, s*, Z*) → FeatureSet; "nan" marks a
 # point behind the camera lost (the law then stops).
-def _polar(config):
+def _feature_set_of(function):
+    """A family whose function returns (FeatureSet, whether an angle is defined),
+    as a function of the FeatureSet alone."""
     def features(s, Z, s_star, Z_star):
-        fs, _theta_defined = polar_features_from_points(s, Z, s_star, Z_star,
-                                                        invalid="nan")
-        return fs
+        return function(s, Z, s_star, Z_star, invalid="nan")[0]
     return features
+
+
+def _polar(config):
+    return _feature_set_of(polar_features_from_points)
 
 
 def _spherical(config):
@@ -50,11 +54,7 @@ def _lines(config):
 
 
 def _moments(config):
-    def features(s, Z, s_star, Z_star):
-        fs, _alpha_defined = moment_features_from_points(s, Z, s_star, Z_star,
-                                                         invalid="nan")
-        return fs
-    return features
+    return _feature_set_of(moment_features_from_points)
 
 
 def _image_feature_scheme(family, builder, config, goal, measurements, settings):

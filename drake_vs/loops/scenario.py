@@ -54,8 +54,9 @@ class ServoSettings:
     law's gain λ — a number, or ``!Adaptive {…}`` for ViSP's adaptive gain
     λ(‖e‖∞) (``law_configs.Adaptive``) — and sampling ``period`` [s] are shared by
     every scheme (``PERIOD_RANGE``; λ·period < 2, λ0 for an adaptive gain, beyond
-    which the sampled loop
-    e_{k+1} = (1 − λ·period) e_k diverges). A run stops when ‖e‖ < ``stop_error``
+    which the sampled loop e_{k+1} = (1 − λ·period) e_k diverges). ``law`` is
+    ``!Proportional {}`` (v = −λ L̂⁺ e, or the scheme's own law) or ``!Lqg {…}``
+    (``law_configs.Lqg``, 34.5.1). A run stops when ‖e‖ < ``stop_error``
     (``converged``), after ``max_steps`` samples (``max_steps``, at most
     ``MAX_STEPS``), when a feature is lost (``features_lost``), when a depth
     exceeds ``divergence_depth_ratio`` (> 1) × the largest initial or desired
