@@ -12,8 +12,10 @@ from fixtures_paths import REPO
 PACKAGES = sorted(
     ".".join(("drake_vs",) + path.parent.relative_to(REPO / "drake_vs").parts)
     for path in (REPO / "drake_vs").rglob("__init__.py"))
-MODULES_WITH_ALL = ["drake_vs.checks", "drake_vs.loops.scheme_configs",
-                    "drake_vs.loops.runner", "drake_vs.loops.schemes"]
+MODULES_WITH_ALL = ["drake_vs.checks"] + [f"drake_vs.loops.{name}" for name in (
+    "scheme_configs", "runner", "schemes", "law_configs", "target_configs",
+    "scene_checks", "yaml_checks", "stall", "estimated_interaction", "laws",
+    "scheme_wiring", "image_feature_schemes", "summary")]
 _NAMEDTUPLE_API = {"_fields", "_replace", "_asdict", "_make"}
 SOURCES = sorted(p for folder in ("drake_vs", "diagrams", "benchmarks", "tests")
                  for p in (REPO / folder).rglob("*.py"))

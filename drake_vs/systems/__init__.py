@@ -18,6 +18,7 @@ from drake_vs.systems.realized_motion import RealizedJointVelocity, RealizedTwis
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
 from drake_vs.systems.servo_diagnostics import ServoDiagnostics
+from drake_vs.systems.target_trajectory_source import TargetTrajectorySource
 from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
 from drake_vs.systems.visual_servo_controller import VisualServoController
 
@@ -45,5 +46,6 @@ __all__ = [
     "ServoDiagnostics",
     "StereoDepthEstimator",
     "SwitchingController",
+    "TargetTrajectorySource",
     "VisualServoController",
 ]
