@@ -260,3 +260,37 @@ def test_bad_arguments_refused_by_name(kwargs, name):
     with pytest.raises(ValueError, match=f"^{name}") as error:
         NumericalInteractionEstimator(**arguments)
     assert "\n" not in str(error.value)
+
+
+def test_broyden_waits_for_min_motion_and_updates_with_the_motion_accumulated():
+    # Each period moves 0.4 × min_motion: the first two updates only add the
+    # motion up; the third (1.2 × min_motion since the reference sample) is one
+    # Broyden step (34.2.9) with the motion and the feature change over those
+    # three periods, from the reference sample's s.
+    from drake_vs.interaction.numerical import broyden_update
+
+    rng = np.random.default_rng(11)
+    L0 = L_TRUE + 0.3 * rng.normal(size=L_TRUE.shape)
+    min_motion = 1e-3
+    twist = rng.normal(size=6)
+    twist *= 0.4 * min_motion / (PERIOD * np.linalg.norm(twist))
+    estimator = NumericalInteractionEstimator(
+        period=PERIOD, num_features=8, mode="broyden", initial_interaction=L0,
+        min_motion=min_motion)
+    simulator = Simulator(estimator, _fixed_inputs(estimator, S0, twist))
+    simulator.Initialize()
+    context = simulator.get_context()
+    feature_step = rng.normal(size=8) * 1e-4
+    _after_update(simulator, 0)  # The reference sample: s(t_0) = S0.
+    for k in (1, 2):
+        estimator.GetInputPort("features").FixValue(context, S0 + k * feature_step)
+        _after_update(simulator, k)
+        npt.assert_array_equal(
+            eval_output(estimator, context, "interaction_matrix").reshape(8, 6), L0)
+    estimator.GetInputPort("features").FixValue(context, S0 + 3 * feature_step)
+    _after_update(simulator, 3)
+    expected, updated = broyden_update(L0, 3 * feature_step, 3 * PERIOD * twist)
+    assert updated
+    npt.assert_allclose(
+        eval_output(estimator, context, "interaction_matrix").reshape(8, 6), expected,
+        rtol=1e-12, atol=1e-15)

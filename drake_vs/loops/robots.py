@@ -9,7 +9,6 @@ import numpy as np
 from pydrake.systems.primitives import ZeroOrderHold
 
 from drake_vs.checks import check_choice
-from drake_vs.loops import scheme_configs
 from drake_vs.loops.estimated_interaction import is_estimated
 from drake_vs.loops.law_configs import Adaptive, Lqg
 from drake_vs.systems import (
@@ -86,7 +85,9 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
                         mapper.GetInputPort("interaction_matrix"))
         builder.Connect(law.GetOutputPort("error"), mapper.GetInputPort("error"))
     else:
-        builder.Connect(scheme.commanded_twist or law.GetOutputPort("camera_twist"),
+        commanded = (law.GetOutputPort("camera_twist") if scheme.commanded_twist is None
+                     else scheme.commanded_twist)
+        builder.Connect(commanded,
                         mapper.GetInputPort("joint_velocity" if joint_law == "estimated"
                                             else "camera_twist"))
     builder.Connect(mapper.GetOutputPort("velocity_command"), station.velocity_command)
@@ -99,7 +100,7 @@ def check_joint_law(joint_law, scheme, gain, law=None):
     check_choice("joint_law", joint_law, JOINT_LAWS)
     estimated = is_estimated(scheme)
     if joint_law == "direct":
-        if isinstance(scheme, (scheme_configs.Partitioned, scheme_configs.Switching)):
+        if getattr(scheme, "own_law", False):
             raise ValueError(f"joint_law: 'direct' needs L̂, and {scheme.name} has a law "
                              f"of its own")
         if isinstance(gain, Adaptive):

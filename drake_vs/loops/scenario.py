@@ -18,7 +18,7 @@ from drake_vs.loops.law_configs import (
     Proportional,
     largest_gain,
 )
-from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig, Switching
+from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
 from drake_vs.loops.yaml_checks import check_unique_keys, check_yaml_types, yaml_error_text
 
 __all__ = ["MAX_STEPS", "PERIOD_RANGE", "ServoSettings", "load_scenario_file"]
@@ -105,12 +105,9 @@ class ServoSettings:
             raise ValueError(f"law: expected !Proportional {{}} or !Lqg {{…}}, got "
                              f"{self.law!r}")
         self.law.Validate("law")
-        if isinstance(self.law, Lqg) and getattr(self.scheme, "gain_fields", None):
+        if isinstance(self.law, Lqg) and getattr(self.scheme, "own_law", False):
             raise ValueError(f"law: !Lqg needs the scheme's L̂, and {self.scheme.name} "
                              f"has a law of its own")
-        if isinstance(self.law, Lqg) and isinstance(self.scheme, Switching):
-            raise ValueError("law: !Lqg needs the scheme's L̂, and switching has a law "
-                             "of its own")
         name = "gain.gain_at_zero" if isinstance(self.gain, Adaptive) else "gain"
         gains = {name: largest_gain(self.gain)} | {f"scheme.{name}": getattr(self.scheme, name)
                                        for name in getattr(self.scheme, "gain_fields", ())}

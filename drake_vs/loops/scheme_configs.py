@@ -11,8 +11,9 @@ What a config says of the target, as class attributes
 ``points_for``, why), whether its points must be spread beyond a line (``spread``,
 default True: an image-feature scheme, for a rotation about the line of collinear
 points changes no image; the pose-based ones set False) or lie on a plane
-(``planar``, default False: a homography), and ``gain_fields`` (default none), its
-own gains, each bound by λ·period < 2 as the scenario's gain is.
+(``planar``, default False: a homography), ``gain_fields`` (default none), its
+own gains, each bound by λ·period < 2 as the scenario's gain is, and ``own_law``
+(default False): the scheme has a law of its own and no L̂ for another law.
 """
 
 import dataclasses
@@ -177,6 +178,7 @@ class Partitioned:
     min_points: typing.ClassVar[int] = 3
     points_for: typing.ClassVar[str] = "the area of their polygon"
     gain_fields: typing.ClassVar[tuple] = ("gain_vz", "gain_wz")
+    own_law: typing.ClassVar[bool] = True
 
     def Validate(self, prefix="scheme"):
         check_positive(f"{prefix}.gain_vz", self.gain_vz)
@@ -192,6 +194,7 @@ class Switching:
     gamma_P: float = 4.0
     interaction: str = "current"
     name: typing.ClassVar[str] = "switching"
+    own_law: typing.ClassVar[bool] = True
     min_points: typing.ClassVar[int] = 3
     points_for: typing.ClassVar[str] = "its IBVS law on 6 dof"
 
