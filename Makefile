@@ -28,6 +28,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_numerical_interaction.py
 	$(PY) benchmarks/bench_lqg.py
 	$(PY) benchmarks/bench_interaction_modes.py
+	$(PY) benchmarks/bench_tracking.py
+	$(PY) benchmarks/bench_pan_tilt.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -7,4 +7,5 @@ __all__ = ["DIAGRAMS"]
 DIAGRAMS = {
     "free_camera": "drake_vs.diagrams.free_camera",
     "arm_ibvs": "drake_vs.diagrams.arm_ibvs",
+    "pan_tilt": "drake_vs.diagrams.pan_tilt",
 }

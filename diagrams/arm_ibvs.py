@@ -47,6 +47,8 @@ from drake_vs.loops import (
 from drake_vs.loops.robots import AddRealizedMotion, check_joint_law
 from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size, check_scheme_views
 from drake_vs.loops.stall import JointLimitStop
+from drake_vs.loops.target_configs import Fixed, Occlusion
+from drake_vs.loops.target_motion import AddTargetMotion, AddTrueTargetPose, final_X_CO
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
 from drake_vs.scenes.arm import (
     TARGET_POINTS_O,
@@ -56,8 +58,9 @@ from drake_vs.scenes.arm import (
 )
 from drake_vs.scenes.arm_station import ARM_DYNAMICS, RENDERER_NAME, AddArmStation, PdGains
 from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
+from drake_vs.scenes.arm_reach import check_arm_target_path
 from drake_vs.spatial import pose_error
-from drake_vs.systems import CameraPathVisualizer, FramePoseFromPositions
+from drake_vs.systems import CameraPathVisualizer
 
 CAMERA_PATH_COLOR = Rgba(1.0, 0.0, 1.0, 1.0)  # Magenta: the arm's links are orange.
 # Where the Meshcat view looks from, relative to the target: in front, on the +y
@@ -89,7 +92,11 @@ class Scenario(ServoSettings):
     ``singular_threshold`` and ``position_limit_time_constant`` (in (period, 10 s])
     are the JointSpaceMapper's. ``q_initial`` is within the joint limits.
     ``joint_limit`` (a JointLimitStop) says when a joint held
-    at its limit ends the run with ``joint_limit``.
+    at its limit ends the run with ``joint_limit``. ``target`` moves the plate
+    from X_WO (ServoSettings; the rendered plate follows it), on a path that the
+    arm can follow with the camera at X_CO_desired within its joint position and
+    velocity limits (checked at build time); ``occlusion`` puts a dark box in
+    front of some of its disks for a while.
     """
 
     diagram: str = "arm_ibvs"
@@ -113,6 +120,7 @@ class Scenario(ServoSettings):
     singular_threshold: float = 0.0
     position_limit_time_constant: float = 0.1
     joint_limit: JointLimitStop = dataclasses.field(default_factory=JointLimitStop)
+    occlusion: Occlusion = dataclasses.field(default_factory=Occlusion)
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -179,6 +187,11 @@ def resolve(scenario):
                 f"its range [{math.degrees(lower):.4g}°, {math.degrees(upper):.4g}°]")
     X_WO = check_transform("X_WO", scenario.X_WO)
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
+    scenario.occlusion.Validate("occlusion", len(TARGET_POINTS_O))
+    if not isinstance(scenario.target, Fixed):
+        check_arm_target_path("target", scenario.target, X_WO=X_WO, X_CdO=X_CdO,
+                              duration=scenario.duration, q_initial=q,
+                              period=scenario.period)
     config = _camera_config(scenario)
     true_camera = CameraModelFromConfig(config)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), TARGET_POINTS_O,
@@ -214,19 +227,30 @@ def build(scenario, *, meshcat=None, taught=None):
     taught = taught or teach(scenario, setup)
     goal = taught.goal
     builder = DiagramBuilder()
+    moving = not isinstance(scenario.target, Fixed) or scenario.occlusion.duration > 0.0
     station = AddArmStation(
-        builder, X_WO=setup.X_WO, q_initial=setup.q_initial, dynamics=scenario.dynamics,
-        time_step=scenario.time_step, pd_gains=scenario.pd_gains)
+        builder, X_WO=None if moving else setup.X_WO, q_initial=setup.q_initial,
+        dynamics=scenario.dynamics, time_step=scenario.time_step,
+        pd_gains=scenario.pd_gains, moving_target=moving)
+    target = None
+    if moving:
+        target = AddTargetMotion(builder, target=scenario.target, X_WO_initial=setup.X_WO,
+                                 scene_graph=station.scene_graph,
+                                 occlusion=scenario.occlusion, p_OP=TARGET_POINTS_O)
     sensor, _, measurements = AddDiskCamera(
         builder, config=setup.camera_config, camera=setup.camera, plant=station.plant,
         scene_graph=station.scene_graph)
+    X_WC = sensor.GetOutputPort("body_pose_in_world")
+    X_CO = AddTrueTargetPose(builder, X_WC=X_WC, target=target, station=station)
     scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
                                  measurements=measurements, camera=setup.camera,
                                  applied_twist=AddRealizedMotion(
                                      builder, scheme=scenario.scheme,
                                      period=scenario.period, joint_law=scenario.joint_law,
                                      position=station.position,
-                                     X_WC=sensor.GetOutputPort("body_pose_in_world")))
+                                     X_WC=sensor.GetOutputPort("body_pose_in_world")),
+                                 X_WC=X_WC, V_WO=target.V_WO if target else None,
+                                 X_CO=X_CO)
     if scenario.joint_law == "estimated":
         # Its L̂ is Ĵ_s (k × joints): the image's L_e does not compare with it.
         scheme.true_interaction_matrix = None
@@ -236,15 +260,10 @@ def build(scenario, *, meshcat=None, taught=None):
         singular_threshold=scenario.singular_threshold,
         position_limit_time_constant=scenario.position_limit_time_constant,
         near_limit_angle=math.radians(scenario.joint_limit.margin_deg))
-    pose = builder.AddNamedSystem("X_CO", FramePoseFromPositions(
-        plant=station.plant, model_instance=station.arm, frame_A=station.camera_frame,
-        frame_B=station.plate_frame, output_name="X_CO"))
-    builder.Connect(station.position, pose.get_input_port())
-    X_WC = sensor.GetOutputPort("body_pose_in_world")
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
-                      X_CO=pose.GetOutputPort("X_CO"), X_WC=X_WC,
+                      X_CO=X_CO, X_WC=X_WC,
                       command_scale=mapper.GetOutputPort("command_scale"), extra={
-                          "q": station.position,
+                          **(target.extra if target else {}), "q": station.position,
                           "limited_joint": mapper.GetOutputPort("limited_joint"),
                           "velocity_command": mapper.GetOutputPort("velocity_command"),
                           "manipulability": mapper.GetOutputPort("manipulability")})
@@ -282,8 +301,8 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
     q_final = q[-1] if len(q) else np.full(6, np.nan)
     dp = dtheta = math.nan
     if len(q):
-        X_CO_final = built.diagram.GetSubsystemByName("X_CO").CalcPose(q_final)
-        dp, dtheta = pose_error(X_CO_final.GetAsMatrix4(), built.X_CdO.GetAsMatrix4())
+        dp, dtheta = pose_error(final_X_CO(built.diagram, trace, q_final),
+                                built.X_CdO.GetAsMatrix4())
     q_desired = built.setup.taught.q_desired
     summary = {
         **summarize_run(run, scenario), "joint_law": scenario.joint_law,

@@ -44,7 +44,14 @@ from drake_vs.loops.scene_checks import (
     check_scheme_views,
     check_target_points,
 )
-from drake_vs.systems import CameraPathVisualizer, FeatureNoise
+from drake_vs.loops.target_configs import Fixed, Occlusion
+from drake_vs.loops.target_motion import AddTargetMotion
+from drake_vs.systems import (
+    CameraPathVisualizer,
+    FeatureNoise,
+    MeshcatPoseSetter,
+    TimedOcclusion,
+)
 
 # The largest feature noise a scenario may ask for [px]: beyond, the noise is
 # larger than the target's image (~100 px) in the tutorial's 640×480 camera.
@@ -83,7 +90,9 @@ class Scenario(ServoSettings):
     ``max_angular_speed`` saturate the applied twist (.inf: none).
     ``feature_noise_px`` adds Gaussian noise of that σ [px] to the measured image
     points (one draw per period, ``noise_seed``); the trace then has the true
-    (noise-free) pixel error beside the measured one.
+    (noise-free) pixel error beside the measured one. ``target`` moves the
+    target from X_WC_initial · X_CO_initial (ServoSettings); ``occlusion`` hides
+    some of its points for a while.
     """
 
     diagram: str = "free_camera"
@@ -97,6 +106,7 @@ class Scenario(ServoSettings):
     max_angular_speed: float = math.inf
     feature_noise_px: float = 0.0
     noise_seed: int = 0
+    occlusion: Occlusion = dataclasses.field(default_factory=Occlusion)
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -122,6 +132,7 @@ def resolve(scenario):
                 at_most=MAX_NOISE_PX, unit=" px")
     check_integer("noise_seed", scenario.noise_seed, minimum=0, maximum=2**63 - 1)
     p_OP = check_shape("target_points", scenario.target_points, (None, 3))
+    scenario.occlusion.Validate("occlusion", len(p_OP))
     check_target_points("target_points", p_OP, scenario.scheme)
     camera = scenario.camera.Build()
     X_CO_initial = check_transform("X_CO_initial", scenario.X_CO_initial)
@@ -161,6 +172,9 @@ def build(scenario, *, meshcat=None):
     projector, measurements = AddPointSensor(
         builder, p_OP=setup.p_OP, X_WO=X_WO, camera=setup.camera, X_WC=X_WC)
     extra = {"applied_camera_twist": camera.GetOutputPort("applied_camera_twist")}
+    target = _add_target(builder, scenario, X_WO, projector, extra)
+    if scenario.occlusion.duration > 0.0:
+        measurements = _add_occlusion(builder, scenario.occlusion, measurements)
     if scenario.feature_noise_px > 0.0:
         noise = builder.AddNamedSystem("feature_noise", FeatureNoise.FromPixels(
             num_features=measurements.features.size(), std_px=scenario.feature_noise_px,
@@ -174,13 +188,15 @@ def build(scenario, *, meshcat=None):
                                  measurements=measurements,
                                  camera_twist_input=camera.GetInputPort("camera_twist"),
                                  applied_twist=camera.GetOutputPort("applied_camera_twist"),
-                                 camera=setup.camera)
+                                 camera=setup.camera,
+                                 V_WO=target.V_WO if target else None)
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=measurements.X_CO, X_WC=X_WC,
                       command_scale=camera.GetOutputPort("command_scale"), extra=extra)
     view = None
     if meshcat is not None:
-        view = _add_meshcat(builder, meshcat, setup, X_WO, X_WC, scenario.period)
+        view = _add_meshcat(builder, meshcat, setup, X_WO, X_WC, scenario.period,
+                            target)
     diagram = builder.Build()
     diagram.set_name(f"free_camera_{scenario.scheme.name}")
     return BuiltLoop(
@@ -189,20 +205,47 @@ def build(scenario, *, meshcat=None):
         title=_title(scenario), view=view)
 
 
+def _add_target(builder, scenario, X_WO, projector, extra):
+    """A moving target's TargetMotionPorts, its X_WO driving the projector (its
+    pose recorded in ``extra``), or None for a fixed one."""
+    if isinstance(scenario.target, Fixed):
+        return None
+    target = AddTargetMotion(builder, target=scenario.target, X_WO_initial=X_WO)
+    builder.Connect(target.X_WO, projector.GetInputPort("X_WO"))
+    extra.update(target.extra)
+    return target
+
+
+def _add_occlusion(builder, occlusion, measurements):
+    """The measurements with ``occlusion``'s points reported lost in its window."""
+    mask = builder.AddNamedSystem("occlusion", TimedOcclusion(
+        num_points=measurements.depths.size(), points=occlusion.points,
+        start=occlusion.start, duration=occlusion.duration))
+    builder.Connect(measurements.visibility, mask.GetInputPort("visibility"))
+    return dataclasses.replace(measurements, visibility=mask.GetOutputPort("visibility"))
+
+
 def _title(scenario):
     interaction = getattr(scenario.scheme, "interaction", None)
     return scenario.scheme.name + (f" ({interaction})" if interaction else "")
 
 
-def _add_meshcat(builder, meshcat, setup, X_WO, X_WC, period):
-    """Draws the target points and outline; records the camera's frustum and path.
+def _add_meshcat(builder, meshcat, setup, X_WO, X_WC, period, target=None):
+    """Draws the target points and outline (in the target's frame, posed from the
+    moving ``target`` if given); records the camera's frustum and path.
     Returns the viewer's (eye, target) in the world."""
-    p_WP = X_WO.multiply(setup.p_OP.T)
-    for i, p in enumerate(p_WP.T):
+    p_OP = setup.p_OP.T
+    for i, p in enumerate(p_OP.T):
         meshcat.SetObject(f"/target/point{i}", Sphere(0.01), _TARGET_COLOR)
         meshcat.SetTransform(f"/target/point{i}", RigidTransform(p))
-    meshcat.SetLine("/target/outline", np.hstack([p_WP, p_WP[:, :1]]), 2.0,
+    meshcat.SetLine("/target/outline", np.hstack([p_OP, p_OP[:, :1]]), 2.0,
                     _TARGET_COLOR)
+    meshcat.SetTransform("/target", X_WO)
+    if target is not None:
+        setter = builder.AddNamedSystem("target_visualizer", MeshcatPoseSetter(
+            meshcat, "/target", period=period))
+        builder.Connect(target.X_WO, setter.GetInputPort("X_WB"))
+    p_WP = X_WO.multiply(p_OP)
     CameraPathVisualizer.AddToBuilder(builder, meshcat, X_WC, setup.camera,
                                       period=period, frustum_depth=0.1,
                                       tube_radius=0.004, path_redraw_period=0.5)

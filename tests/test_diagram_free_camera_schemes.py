@@ -24,7 +24,13 @@ ENDS = {"free_camera_rot180_current.yaml": "diverged",
         "free_camera_rot180_mean.yaml": "diverged",
         # Noisy points: the measured ‖e‖ never falls below the noise, so the run
         # is the 60 s it is judged over (test_diagram_free_camera_lqg).
-        "free_camera_lqg.yaml": "max_steps"}
+        "free_camera_lqg.yaml": "max_steps",
+        # A moving target: a tracking run lasts its duration (34.8), unless the
+        # target leaves the image.
+        "free_camera_tracking_constant_velocity.yaml": "tracking",
+        "free_camera_tracking_sinusoid.yaml": "tracking",
+        "free_camera_tracking_occluded.yaml": "tracking",
+        "free_camera_target_leaves_image.yaml": "features_lost"}
 
 
 def _run(name, **changes):

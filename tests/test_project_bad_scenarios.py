@@ -2,7 +2,7 @@
 code 2, ONE line ``drake-vs: error: …`` on stderr that names the field, no
 traceback, no output folder.
 
-Every field of every config class (both diagrams' Scenario with the ServoSettings
+Every field of every config class (each diagram's Scenario with the ServoSettings
 fields, every scheme config, CameraIntrinsics, PdGains, JointLimitStop, a
 Transform and its rotations) gets a wrong-type, a non-finite and an out-of-range
 value. The fields are read from the classes (``dataclasses.fields``, Drake's
@@ -24,12 +24,13 @@ from pydrake.common import pretty_class_name
 from pydrake.common.yaml import yaml_dump, yaml_load_data
 
 from drake_vs.cli import main
-from drake_vs.diagrams import arm_ibvs, free_camera
+from drake_vs.diagrams import arm_ibvs, free_camera, pan_tilt
 from drake_vs.loops import ServoSettings
 from fixtures_paths import DIAGRAMS, REPO
 
-BASES = {"free_camera": "free_camera_tutorial.yaml", "arm_ibvs": "arm_ibvs.yaml"}
-MODULES = {"free_camera": free_camera, "arm_ibvs": arm_ibvs}
+BASES = {"free_camera": "free_camera_tutorial.yaml", "arm_ibvs": "arm_ibvs.yaml",
+         "pan_tilt": "pan_tilt_constant_velocity.yaml"}
+MODULES = {"free_camera": free_camera, "arm_ibvs": arm_ibvs, "pan_tilt": pan_tilt}
 TUTORIAL = (DIAGRAMS / BASES["free_camera"]).read_text()
 ARM = (DIAGRAMS / BASES["arm_ibvs"]).read_text()
 SKIP = None  # A category that makes no sense for a field (the comment says why).
@@ -41,7 +42,7 @@ NAN3 = [NAN, 0.0, 1.0]
 # it (interaction, X_CO_desired, …). Fields holding a mapping (a scheme, a pose,
 # the camera) get a wrong type only: their values are their fields' cases.
 CASES = {
-    # ServoSettings (both diagrams).
+    # ServoSettings (every diagram).
     "diagram": (3, SKIP, "nowhere"),  # A string: nothing to be non-finite.
     "scheme": (3, SKIP, {"_tag": "!IbvsEllipses"}),  # A mapping; an unknown tag.
     "gain": ("fast", NAN, 1e308),  # λ·period ≥ 2.
@@ -51,6 +52,22 @@ CASES = {
     "divergence_depth_ratio": (True, NAN, 1.0),
     "max_wall_s": ("1 min", NAN, 0.0),  # .inf is allowed: no limit.
     "law": (3, SKIP, {"_tag": "!Pid"}),  # A mapping; an unknown tag.
+    "target": (3, SKIP, {"_tag": "!Teleport"}),  # A mapping; an unknown tag.
+    "tracking": (3, SKIP, {"_tag": "!Pid"}),
+    "duration": ("long", NAN, -1.0),  # Also the occlusion's.
+    "steady_window": ("last", INF, 0.0),
+    "max_lost_s": ("1 s", NAN, -1.0),
+    # The target motions (target_configs) and the occlusion.
+    "twist": ("fast", [NAN, 0, 0, 0, 0, 0], [20.0, 0, 0, 0, 0, 0]),  # > 10 m/s.
+    "frequency_hz": ("1 Hz", INF, 0.0),
+    "phase_deg": ("ninety", NAN, 720.0),
+    "times": ("soon", [0.0, NAN], [1.0, 0.5]),  # Out of time order.
+    "poses": (3, SKIP, SKIP),  # Transforms: their fields' cases.
+    "occlusion": (3, SKIP, SKIP),  # A mapping: its fields' cases.
+    "start": ("soon", INF, -1.0),
+    "points": ("all", [NAN], [7]),  # A point the target does not have.
+    # The tracking laws (tracking_configs): Integral's gain is "gain", Kalman's.
+    "acceleration_noise": ("fast", INF, 0.0),
     # The laws (law_configs): Lqg.
     "state_weight": ("heavy", INF, 0.0),
     "input_weight": ([1.0], NAN, -1.0),
@@ -356,7 +373,40 @@ SPECIFIC = {
     "random_pose": (_sub(ARM, "X_WO: {translation: [0.48, 0.0, 0.005]",
                          "X_WO: {translation: !UniformVector {min: [0.4, 0, 0], "
                          "max: [0.5, 0, 0]}"), "X_WO", "random"),
-    # 5. max_wall_s.
+    # 5. A moving target and the tracking laws (issue 11).
+    "waypoints_out_of_order": (TUTORIAL + "duration: 2.0\ntarget: !Waypoints {times: "
+                               "[0, 2, 1], poses: [{}, {}, {}]}\n", "target.times[2]",
+                               "strictly increasing"),
+    "waypoints_one_point": (TUTORIAL + "duration: 2.0\ntarget: !Waypoints {times: [0], "
+                            "poses: [{}]}\n", "target.times", "≥ 2"),
+    "frequency_zero": (TUTORIAL + "duration: 2.0\ntarget: !Sinusoid {amplitude: "
+                       "[0.01, 0, 0, 0, 0, 0], frequency_hz: 0}\n",
+                       "target.frequency_hz", "> 0"),
+    "frequency_negative": (ARM + "duration: 2.0\ntarget: !Sinusoid {amplitude: "
+                           "[0.01, 0, 0, 0, 0, 0], frequency_hz: -1}\n",
+                           "target.frequency_hz"),
+    "twist_nan": (TUTORIAL + "duration: 2.0\ntarget: !ConstantVelocity {twist: "
+                  "[.nan, 0, 0, 0, 0, 0]}\n", "target.twist"),
+    "integral_gain_negative": (TUTORIAL + "tracking: !Integral {gain: -0.1}\n",
+                               "tracking.gain", "≥ 0"),
+    "integral_gain_unstable": (TUTORIAL + "tracking: !Integral {gain: 200}\n",
+                               "tracking.gain", "unstable"),
+    "moving_target_without_duration": (TUTORIAL + "target: !ConstantVelocity {twist: "
+                                       "[0.01, 0, 0, 0, 0, 0]}\n", "duration", "> 0"),
+    "steady_window_over_duration": (TUTORIAL + "duration: 2.0\nsteady_window: 3.0\n",
+                                    "steady_window", "duration"),
+    "tracking_with_its_own_law": (_tutorial("!Partitioned {}") + "tracking: "
+                                  "!FiniteDifference {}\n", "tracking", "partitioned"),
+    "tracking_with_lqg": (_sub(TUTORIAL, "gain: 0.5", "gain: 0.5\nlaw: !Lqg {}")
+                          + "tracking: !Kalman {}\n", "tracking", "Proportional"),
+    "arm_path_out_of_reach": (ARM + "duration: 6.0\ntarget: !ConstantVelocity {twist: "
+                              "[0.3, 0, 0, 0, 0, 0]}\n", "target", "cannot reach", "t = "),
+    "arm_path_too_fast": (ARM + "duration: 1.0\ntarget: !Sinusoid {amplitude: "
+                          "[0, 0, 0, 0, 0, 0.5], frequency_hz: 5}\n", "target",
+                          "velocity limit"),
+    "occlusion_point_7": (TUTORIAL + "occlusion: {start: 1, duration: 1, points: [7]}\n",
+                          "occlusion.points[0]"),
+    # 6. max_wall_s.
     "max_wall_s_zero": (TUTORIAL + "max_wall_s: 0\n", "max_wall_s", "positive"),
     "max_wall_s_negative": (ARM + "max_wall_s: -1\n", "max_wall_s"),
     "max_wall_s_nan": (TUTORIAL + "max_wall_s: .nan\n", "max_wall_s"),

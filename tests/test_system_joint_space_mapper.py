@@ -20,6 +20,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Integrator
 
+from drake_vs.control.status import ServoStatus
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from fixtures_reference_math import expm_taylor, twist_matrix
 
@@ -333,6 +334,76 @@ def test_direct_mode():
     with pytest.raises(ValueError):
         JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
                          mode="sideways")
+
+
+def _direct_mapper(k, gain):
+    plant, arm, camera, joints = _six_dof()
+    mapper = JointSpaceMapper(plant=plant, camera_frame=camera, model_instance=arm,
+                              mode="direct", num_features=k, gain=gain)
+    return mapper, _reference_jacobian(plant, arm, camera, joints, Q6)
+
+
+@pytest.mark.parametrize("k", [8, 6, 2])
+def test_direct_mode_with_the_error_time_derivative(k):
+    """q̇ = −Ĵ_s⁺ (λ e + ∂ê/∂t) (34.38 with its ∂e/∂t term), Ĵ_s = L̂ J, against
+    numpy's pinv; for k ≤ 6 (full row rank) Ĵ_s q̇ = −(λ e + ∂ê/∂t) exactly: the
+    feed-forward cancels the target's motion in the features, and for k = 2 (a
+    centroid on 6 joints) q̇ is the minimum-norm solution."""
+    rng = np.random.default_rng(10 + k)
+    L, e, de_dt = rng.standard_normal((k, 6)), rng.standard_normal(k), rng.standard_normal(k)
+    mapper, J = _direct_mapper(k, 0.7)
+    assert mapper.HasInputPort("error_time_derivative")
+    qdot, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                        error_time_derivative=de_dt)
+    J_s = L @ J
+    npt.assert_allclose(qdot, -np.linalg.pinv(J_s) @ (0.7 * e + de_dt), atol=1e-11)
+    if k <= 6:
+        npt.assert_allclose(J_s @ qdot, -(0.7 * e + de_dt), atol=1e-10)
+    if k == 2:  # Minimum norm: q̇ in the row space of Ĵ_s.
+        coefficients = np.linalg.lstsq(J_s.T, qdot, rcond=None)[0]
+        npt.assert_allclose(J_s.T @ coefficients, qdot, atol=1e-11)
+    # The law's two terms add: only ∂ê/∂t with e = 0, and linear in both.
+    only_rate, _ = _evaluate(mapper, Q6, error=np.zeros(k), interaction_matrix=L.ravel(),
+                             error_time_derivative=de_dt)
+    only_error, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                              error_time_derivative=np.zeros(k))
+    npt.assert_allclose(only_rate, -np.linalg.pinv(J_s) @ de_dt, atol=1e-11)
+    npt.assert_allclose(only_rate + only_error, qdot, atol=1e-11)
+
+
+def test_direct_mode_without_the_error_time_derivative_and_with_a_bad_one():
+    """Left unconnected, ∂ê/∂t is 0 (34.38 without the term); a non-finite one
+    commands nothing."""
+    rng = np.random.default_rng(21)
+    L, e = rng.standard_normal((2, 6)), rng.standard_normal(2)
+    mapper, J = _direct_mapper(2, 1.3)
+    unconnected, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel())
+    npt.assert_allclose(unconnected, -1.3 * np.linalg.pinv(L @ J) @ e, atol=1e-11)
+    zero, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                        error_time_derivative=np.zeros(2))
+    npt.assert_allclose(zero, unconnected, atol=1e-14)
+    bad, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                       error_time_derivative=[np.nan, 0.0])
+    assert np.array_equal(bad, np.zeros(6))
+    # A twist-mode mapper has no such input.
+    plant, arm, camera, _ = _six_dof()
+    assert not JointSpaceMapper(plant=plant, camera_frame=camera,
+                                model_instance=arm).HasInputPort("error_time_derivative")
+
+
+def test_direct_mode_commands_nothing_when_the_law_lost_its_features():
+    """The law's e is stale on a FEATURES_LOST sample (its own twist is zero):
+    the direct law then holds q̇ = 0; any other status leaves it as it is."""
+    rng = np.random.default_rng(22)
+    L, e = rng.standard_normal((8, 6)), rng.standard_normal(8)
+    mapper, J = _direct_mapper(8, 1.0)
+    lost, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                        law_status=[float(ServoStatus.FEATURES_LOST)])
+    assert np.array_equal(lost, np.zeros(6))
+    for status in (ServoStatus.OK, ServoStatus.SINGULAR):
+        qdot, _ = _evaluate(mapper, Q6, error=e, interaction_matrix=L.ravel(),
+                            law_status=[float(status)])
+        npt.assert_allclose(qdot, -np.linalg.pinv(L @ J) @ e, atol=1e-11)
 
 
 def test_set_gain_in_a_larger_diagram():

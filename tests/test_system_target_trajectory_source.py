@@ -61,7 +61,7 @@ def test_fixed_holds_the_initial_pose():
 def test_source_has_its_ports_and_no_state():
     source = _source(Fixed())
     assert [source.get_output_port(i).get_name()
-            for i in range(source.num_output_ports())] == ["X_WO", "V_WO"]
+            for i in range(source.num_output_ports())] == ["X_WO", "V_WO", "target_pose"]
     assert source.num_input_ports() == 0
     context = source.CreateDefaultContext()
     assert context.num_total_states() == 0
@@ -215,3 +215,20 @@ target: !Waypoints
     expected = RigidTransform(RollPitchYaw(0, 0, math.radians(30)), [0.1, 0, 0])
     np.testing.assert_allclose(_outputs(source, 1.5)[0], expected.GetAsMatrix4(),
                                atol=1e-12)
+
+
+@pytest.mark.parametrize("t", [0.0, 0.4, 1.3])
+def test_target_pose_is_the_translation_and_theta_u_of_X_WO(t):
+    source = _source(Sinusoid(amplitude=[0.01, -0.02, 0.03, 0.2, -0.1, 0.3],
+                              frequency_hz=0.7))
+    context = source.CreateDefaultContext()
+    context.SetTime(t)
+    pose = source.GetOutputPort("target_pose").Eval(context)
+    X_WO = source.CalcPoseAt(t)
+    np.testing.assert_allclose(pose[:3], X_WO.translation(), atol=1e-15)
+    # θu back to R by Rodrigues' formula (independent of the θu extraction).
+    theta = np.linalg.norm(pose[3:])
+    u = pose[3:] / theta
+    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    R = np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K
+    np.testing.assert_allclose(R, X_WO.rotation().matrix(), atol=1e-12)

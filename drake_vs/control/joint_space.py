@@ -6,8 +6,8 @@ Two ways to drive an arm (34.9):
 * through the camera twist: v_c = −λ L̂⁺ e (34.5), then q̇ = J⁺ v_c with J the
   6×n Jacobian of the camera frame in the library's (v, ω) order, expressed in
   the camera frame (``joint_velocity_from_twist``);
-* directly: q̇ = −λ Ĵ_s⁺ e with J_s = L_s ᶜX_N J(q) (34.35, 34.38 without the
-  ∂e/∂t term) (``feature_jacobian``, ``direct_joint_law``).
+* directly: q̇ = −Ĵ_s⁺ (λ e + ∂ê/∂t) with J_s = L_s ᶜX_N J(q) (34.35, 34.38;
+  ∂ê/∂t optional) (``feature_jacobian``, ``direct_joint_law``).
 
 The two differ as soon as Ĵ_s⁺ ≠ J⁺ L̂⁺ (the chapter, end of 34.9: through (34.5)
 ‖v_c‖ is minimal, through (34.38) ‖q̇‖ is), e.g. when J is singular but J_s is
@@ -279,9 +279,11 @@ def feature_jacobian(L_s, V_CN, J_N):
 
 
 def direct_joint_law(J_s_hat, e, gain, *, damping, singular_threshold=0.0,
-                     rcond=DEFAULT_RCOND, secondary=None, secondary_gain=1.0):
-    """q̇ = −λ Ĵ_s⁺ e (34.38 without the ∂e/∂t term), plus an optional secondary
-    task in the null space of Ĵ_s (which exists when k < n or Ĵ_s loses rank).
+                     rcond=DEFAULT_RCOND, secondary=None, secondary_gain=1.0,
+                     error_time_derivative=None):
+    """q̇ = −Ĵ_s⁺ (λ e + ∂ê/∂t) (34.38, its ∂e/∂t term the feed-forward of a
+    moving target or a planned s*(t)), plus an optional secondary task in the
+    null space of Ĵ_s (which exists when k < n or Ĵ_s loses rank).
 
     Args:
         J_s_hat: (..., k, n) estimated feature Jacobian (``feature_jacobian``).
@@ -289,6 +291,8 @@ def direct_joint_law(J_s_hat, e, gain, *, damping, singular_threshold=0.0,
         gain: λ (scalar or (...,)).
         damping, singular_threshold, rcond: see ``damped_pseudo_inverse``.
         secondary, secondary_gain: see ``joint_velocity_from_twist``.
+        error_time_derivative: (..., k) ∂ê/∂t, or None for none (34.38 without
+            the term); a non-finite one gives q̇ = 0 and ``valid`` False.
 
     Returns:
         JointVelocity(joint_velocity, singular_values, damping, valid); the
@@ -296,5 +300,8 @@ def direct_joint_law(J_s_hat, e, gain, *, damping, singular_threshold=0.0,
     """
     e = np.asarray(e, dtype=float)
     gain = np.asarray(gain, dtype=float)
-    return _solve(J_s_hat, -gain[..., None] * e, damping, singular_threshold, rcond,
+    xdot = -gain[..., None] * e
+    if error_time_derivative is not None:
+        xdot = xdot - np.asarray(error_time_derivative, dtype=float)
+    return _solve(J_s_hat, xdot, damping, singular_threshold, rcond,
                   secondary, secondary_gain)

@@ -1,5 +1,6 @@
 """Visual features and their interaction matrices (layer 2)."""
 
+from drake_vs.features.centroid import centroid_feature, centroid_interaction_matrix
 from drake_vs.features.feature_set import FeatureSet
 from drake_vs.features.points import (
     desired_points,
@@ -84,6 +85,8 @@ __all__ = [
     "FeatureSet",
     "POSE_FEATURES",
     "cartesian_to_polar",
+    "centroid_feature",
+    "centroid_interaction_matrix",
     "depth_scaled_features_from_points",
     "depth_scaled_from_image",
     "depth_scaled_interaction_matrix",

@@ -3,7 +3,8 @@
 A *sensor* adds ``Measurements`` (``AddPointSensor``, ``AddDiskCamera``), a
 *scheme* turns them into ``SchemePorts`` and a law (``AddServoScheme``, from a
 tagged scheme config of ``scheme_configs``), a *robot* turns the law's camera
-twist into motion (``AddFreeCamera``, ``AddEyeInHandArm``).
+twist into motion (``AddFreeCamera``, ``AddEyeInHandArm``); a moving target
+(``AddTargetMotion``, 34.8) and the scenario's tracking law come with them.
 ``ExportLoopOutputs`` names the outputs that ``run_servo_loop`` records, and
 ``run_and_write`` writes every loop's trace, summary, plots and Meshcat recording.
 """
@@ -28,6 +29,7 @@ from drake_vs.loops.schemes import add_scheme
 from drake_vs.loops.sensors import AddDiskCamera, AddPointSensor
 from drake_vs.loops.status import EXIT_CODES, RunStatus
 from drake_vs.loops.summary import RunResult, summarize_run
+from drake_vs.loops.target_motion import AddTargetMotion, TargetMotionPorts
 
 __all__ = [
     "AddDiskCamera",
@@ -35,6 +37,7 @@ __all__ = [
     "AddFreeCamera",
     "AddPointSensor",
     "AddServoScheme",
+    "AddTargetMotion",
     "BuiltLoop",
     "EXIT_CODES",
     "ExportLoopOutputs",
@@ -44,6 +47,7 @@ __all__ = [
     "RunResult",
     "RunStatus",
     "SchemePorts",
+    "TargetMotionPorts",
     "ServoRun",
     "ServoSettings",
     "add_scheme",

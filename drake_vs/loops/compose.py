@@ -4,25 +4,34 @@ and the outputs every loop exports for the runner."""
 from drake_vs.loops.estimated_interaction import add_probing_to_command
 from drake_vs.loops.laws import add_servo_law
 from drake_vs.loops.schemes import add_scheme
+from drake_vs.loops.tracking import add_tracking
 from drake_vs.systems import ServoDiagnostics
 
 __all__ = ["AddServoScheme", "ExportLoopOutputs"]
 
 
 def AddServoScheme(builder, *, settings, goal, measurements, camera_twist_input=None,
-                   applied_twist=None, camera=None):
-    """Adds ``settings.scheme`` on ``measurements`` and its law, and connects the
+                   applied_twist=None, camera=None, X_WC=None, V_WO=None, X_CO=None):
+    """Adds ``settings.scheme`` on ``measurements``, its tracking estimate of
+    ∂e/∂t (``settings.tracking``, 34.8) and its law, and connects the
     commanded twist (the law's, plus the probes of an L̂ learned from motion,
     34.2.9) to the robot's ``camera_twist_input`` if given (a robot that reads the
     law otherwise connects it itself). ``applied_twist``, the robot's output of
-    the twist it applied, feeds an L̂ learned from motion; ``camera`` (the
-    PinholeCamera measured with) converts an LQG law's noise from pixels.
+    the twist it applied, feeds an L̂ learned from motion and the tracking
+    estimate (without it, a tracking law measures the camera's motion from
+    ``X_WC``); ``camera`` (the PinholeCamera measured with) converts an LQG or
+    Kalman law's noise from pixels; ``V_WO`` (the target's body twist) and
+    ``X_CO`` (its true pose in the camera frame; default ``measurements.X_CO``)
+    feed the KnownTwist law.
 
     Returns:
         (SchemePorts, with ``commanded_twist`` set; the law's system with
         ``camera_twist``, ``error``, ``status``).
     """
     scheme = add_scheme(builder, settings.scheme, goal, measurements, settings)
+    scheme.extra_outputs.update(add_tracking(
+        builder, scheme, settings, camera=camera, applied_twist=applied_twist,
+        X_WC=X_WC, X_CO=measurements.X_CO if X_CO is None else X_CO, V_WO=V_WO))
     law = add_servo_law(builder, scheme, settings, camera)
     scheme.commanded_twist = add_probing_to_command(builder, scheme, law, applied_twist)
     if camera_twist_input is not None:

@@ -6,7 +6,9 @@ import functools
 
 import numpy as np
 
+from drake_vs.features.centroid import centroid_feature, centroid_interaction_matrix
 from drake_vs.features.depth_scaled import depth_scaled_features_from_points
+from drake_vs.features.feature_set import FeatureSet
 from drake_vs.features.lines import polygon_edge_line_features_from_points
 from drake_vs.features.moments import moment_features_from_points
 from drake_vs.features.polar import polar_features_from_points
@@ -18,7 +20,7 @@ from drake_vs.loops.estimated_interaction import add_estimated_interaction, is_e
 from drake_vs.loops.scheme_wiring import feature_system_ports
 from drake_vs.systems import FeaturesFromVectors
 
-__all__ = ["IMAGE_FEATURE_SCHEMES"]
+__all__ = ["IMAGE_FEATURE_SCHEMES", "add_centroid", "centroid_features_from_points"]
 
 
 # Image features of the measured points (s, Z) toward (s*, Z*), each a function
@@ -91,8 +93,44 @@ def _image_feature_scheme(family, builder, config, goal, measurements, settings)
     return ports
 
 
+def centroid_features_from_points(s, Z, s_star, Z_star, depth="measured"):
+    """The centroid scheme's FeatureSet: s = (x̄, ȳ) of the points s, s* that of
+    s*, L the mean of the points' L_x (34.12) at the measured Z (``depth``
+    "measured") or at Z*. A point not measured (not finite, Z ≤ 0: a detector's
+    lost disk) makes s NaN and L 0: the law then reports FEATURES_LOST and a
+    joint-space law with Ĵ_s = L J = 0 commands nothing."""
+    s, Z = np.asarray(s, dtype=float), np.asarray(Z, dtype=float)
+    centroid_star = centroid_feature(s_star)
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(Z)) and np.all(Z > 0.0)):
+        return FeatureSet(np.full(2, np.nan), centroid_star, np.zeros((2, 6)))
+    L = centroid_interaction_matrix(s, Z if depth == "measured" else Z_star)
+    return FeatureSet(centroid_feature(s), centroid_star, L)
+
+
+def add_centroid(builder, config, goal, measurements, settings):
+    """Gaze control on the points' centroid (k = 2), L̂ with ``config.depth``."""
+    s_star, Z_star = goal.s_star, goal.Z_star
+
+    def add(name, depth):
+        system = builder.AddNamedSystem(name, FeaturesFromVectors(
+            input_sizes=(("features", s_star.size), ("depths", Z_star.size)),
+            feature_function=lambda s, Z: centroid_features_from_points(
+                s, Z, s_star, Z_star, depth), num_features=2))
+        builder.Connect(measurements.features, system.GetInputPort("features"))
+        builder.Connect(measurements.depths, system.GetInputPort("depths"))
+        return system
+
+    system = add("scheme_features", config.depth)
+    ports = feature_system_ports(builder, system, measurements.visibility)
+    current = system if config.depth == "measured" else add("true_scheme_features",
+                                                            "measured")
+    ports.true_interaction_matrix = current.GetOutputPort("interaction_matrix")
+    return ports
+
+
 # Each image-feature config's scheme function.
 IMAGE_FEATURE_SCHEMES = {
+    configs.Centroid: add_centroid,
     configs.IbvsPolar: functools.partial(_image_feature_scheme, _polar),
     configs.IbvsSpherical: functools.partial(_image_feature_scheme, _spherical),
     configs.IbvsUvz: functools.partial(_image_feature_scheme, _uvz),

@@ -22,7 +22,7 @@ def add_servo_law(builder, scheme, settings, camera=None):
         num_features=scheme.features.size(), gain=law_gain(settings.gain),
         period=settings.period,
         num_visibility_flags=scheme.visibility.size(),
-        convergence_threshold=settings.stop_error,
+        convergence_threshold=settings.convergence_threshold,
         convergence_start_time=scheme.convergence_start_time))
     for name, port in (("features", scheme.features),
                        ("desired_features", scheme.desired_features),
@@ -55,7 +55,7 @@ def _add_lqg_law(builder, scheme, settings, camera):
         num_features=k, period=settings.period, Q=law.state_weight, R=R,
         process_noise_std=law.process_noise_ratio * sigma_n,
         measurement_noise_std=sigma_n, resolve_threshold=law.resolve_threshold,
-        convergence_threshold=settings.stop_error,
+        convergence_threshold=settings.convergence_threshold,
         num_visibility_flags=scheme.visibility.size()))
     for name, port in (("features", scheme.features),
                        ("desired_features", scheme.desired_features),

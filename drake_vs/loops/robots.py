@@ -37,16 +37,19 @@ def AddFreeCamera(builder, *, period, X_WC_initial, max_linear_speed, max_angula
 
 def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
                     gain=None, damping=0.0, singular_threshold=0.0,
-                    position_limit_time_constant=0.1, near_limit_angle=np.radians(1.0)):
-    """Adds a JointSpaceMapper driving ``station`` (an ArmStation) from the law
-    and returns it.
+                    position_limit_time_constant=0.1, near_limit_angle=np.radians(1.0),
+                    model_instance=None):
+    """Adds a JointSpaceMapper driving ``station`` (an ArmStation, a
+    PanTiltStation: any station with ``plant``, ``camera_frame``, ``position``,
+    ``velocity_command`` and position limits) from the law and returns it.
 
     ``joint_law="twist"``: the mapper reads the law's ``camera_twist`` (34.35).
     ``"estimated"``: the law's output is q̇ itself (its L̂ is Ĵ_s, learned from the
     joints' motion), which the mapper only keeps to the limits.
     ``"direct"``: it reads the law's sampled ``error`` and the scheme's L̂, held
-    over the period, and applies q̇ = −λ Ĵ_s⁺ e (34.38; λ = ``gain``); the law's
-    twist is then only recorded. Either way the mapper sees q sampled at the
+    over the period, and applies q̇ = −Ĵ_s⁺ (λ e + ∂ê/∂t) (34.38; λ = ``gain``,
+    ∂ê/∂t the scheme's ``error_time_derivative`` held likewise, where it has
+    one); the law's twist is then only recorded. Either way the mapper sees q sampled at the
     control ticks (the command changes only there too), so q̇ is computed once per
     period and held, as a robot controller receiving joint velocities at the
     camera rate would hold it. The mapper keeps q inside the station's position
@@ -55,6 +58,8 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
 
     Args:
         scheme: the SchemePorts; law: the system with ``camera_twist``, ``error``.
+        model_instance: the ModelInstanceIndex of the robot in ``station.plant``
+            (its joints are the mapper's); default ``station.arm``.
     """
     check_choice("joint_law", joint_law, JOINT_LAWS)
     direct = joint_law == "direct"
@@ -62,9 +67,10 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         raise ValueError("joint_law: 'direct' needs a scheme with an interaction "
                          "matrix L̂ (not one with a law of its own)")
     k = scheme.features.size()
+    instance = station.arm if model_instance is None else model_instance
     mapper = builder.AddNamedSystem("mapper", JointSpaceMapper(
         plant=station.plant, camera_frame=station.camera_frame,
-        model_instance=station.arm, damping=damping,
+        model_instance=instance, damping=damping,
         singular_threshold=singular_threshold,
         position_limit_time_constant=position_limit_time_constant,
         position_lower_limits=station.position_lower_limits,
@@ -73,7 +79,7 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         mode="joint" if joint_law == "estimated" else joint_law,
         num_features=k if direct else None, gain=gain if direct else None))
     sampled_q = builder.AddNamedSystem("sampled_position", ZeroOrderHold(
-        period, station.plant.num_positions(station.arm)))
+        period, station.plant.num_positions(instance)))
     builder.Connect(station.position, sampled_q.get_input_port())
     builder.Connect(sampled_q.get_output_port(), mapper.GetInputPort("position"))
     if direct:
@@ -84,6 +90,13 @@ def AddEyeInHandArm(builder, *, station, period, scheme, law, joint_law="twist",
         builder.Connect(sampled_L.get_output_port(),
                         mapper.GetInputPort("interaction_matrix"))
         builder.Connect(law.GetOutputPort("error"), mapper.GetInputPort("error"))
+        builder.Connect(law.GetOutputPort("status"), mapper.GetInputPort("law_status"))
+        if scheme.error_time_derivative is not None:
+            sampled_rate = builder.AddNamedSystem("sampled_error_time_derivative",
+                                                  ZeroOrderHold(period, k))
+            builder.Connect(scheme.error_time_derivative, sampled_rate.get_input_port())
+            builder.Connect(sampled_rate.get_output_port(),
+                            mapper.GetInputPort("error_time_derivative"))
     else:
         commanded = (law.GetOutputPort("camera_twist") if scheme.commanded_twist is None
                      else scheme.commanded_twist)

@@ -35,7 +35,8 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
 # switching scheme's active law, the law's gain λ (and an LQG law's count of
 # gain solves), the robot's ``command_scale``
 # (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
-# (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, and
+# (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, a
+# tracking law's ‖∂ê/∂t‖ and a moving target's pose (p_WO, θu_WO), and
 # the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
 # motion perceptibility, the positivity margins of (34.14) and (34.13), whether
 # those were computed (the true L_e known), and ‖L̂ − L_e‖_F / ‖L_e‖_F.
@@ -51,12 +52,14 @@ OPTIONAL_RECORDED = {
     "stability_margins": ["margin_34_14", "margin_34_13"],
     "margins_valid": ["margins_valid"],
     "interaction_error": ["interaction_error"],
+    "error_rate_norm": ["error_rate_norm"],
+    "target_pose": ["X_WO_x", "X_WO_y", "X_WO_z", "X_WO_tux", "X_WO_tuy", "X_WO_tuz"],
 }
 # Of these, the ones computed from the measurements at t_k, read with them before
 # the controller's update (after it, the robot's new state would make the sensor
 # and L̂ be computed again).
 _READ_WITH_MEASUREMENTS = {"singular_values", "perceptibility", "stability_margins",
-                           "margins_valid", "interaction_error"}
+                           "margins_valid", "interaction_error", "error_rate_norm"}
 
 
 @dataclasses.dataclass
@@ -98,7 +101,7 @@ def pixel_error_rms(pixels, desired_pixels):
 
 def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_pixels,
                    stop_when_lost=True, simulator_hook=None, joint_limit=None,
-                   max_wall_s=math.inf):
+                   max_wall_s=math.inf, tracking=False, max_lost_steps=0):
     """Advances ``diagram`` one control period at a time and records each sample.
 
     Row k holds the diagram at t_k = k · period: the pose after k periods and the
@@ -116,7 +119,11 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     (``max_wall_time``) or after ``max_steps`` samples (``max_steps``). With
     ``stop_when_lost=False`` a run goes on after
     FEATURES_LOST (its outcome is then ``features_lost`` if the last sample had
-    lost them), to show what the loop does without features. Whatever stops it
+    lost them), to show what the loop does without features. A ``tracking`` run
+    (a moving target followed for max_steps samples) goes on through lost
+    features for up to ``max_lost_steps`` samples in a row (``features_lost``
+    beyond, or if the last sample lost them) and ends ``tracking`` when it has
+    run all its samples. Whatever stops it
     — the simulator raising (``simulation_failed``, with its message) or a
     KeyboardInterrupt (``interrupted``) included — it returns the samples
     recorded until then; a sample cut short is dropped.
@@ -163,7 +170,8 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     # points, Z, q, optional. Grown by doubling: never sized by max_steps.
     cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o, 2 * n if true_port else 0])
     raw = np.empty((min(max_steps, 256), cols[-1]))
-    status, message, recorded = RunStatus.MAX_STEPS, None, 0
+    status, message, recorded, lost_in_a_row = RunStatus.MAX_STEPS, None, 0, 0
+    stop_when_lost = stop_when_lost and not tracking
     deadline = time.monotonic() + max_wall_s
     try:
         if simulator_hook is not None:
@@ -208,10 +216,11 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
                 status = RunStatus.FEATURES_LOST
                 message = _lost_message(row[0], s, visibility.Eval(context)
                                         if visibility else None)
-                if stop_when_lost:
+                lost_in_a_row += 1
+                if stop_when_lost or (tracking and lost_in_a_row > max_lost_steps):
                     break
                 continue
-            status, message = RunStatus.MAX_STEPS, None
+            status, message, lost_in_a_row = RunStatus.MAX_STEPS, None, 0
             message = _divergence(row[:cols[6]], v, Z, depth_limit)
             if message is not None:
                 status = RunStatus.DIVERGED
@@ -230,6 +239,8 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
                 status = RunStatus.MAX_WALL_TIME
                 message = f"the wall-clock limit max_wall_s = {max_wall_s:g} s"
                 break
+        if tracking and status == RunStatus.MAX_STEPS:  # All its samples run.
+            status = RunStatus.TRACKING
     except KeyboardInterrupt:
         status, message = RunStatus.INTERRUPTED, "interrupted (Ctrl-C or SIGTERM)"
     except Exception as e:  # The simulator's (or a system's) failure ends the run.
@@ -279,11 +290,14 @@ def _divergence(recorded, v, Z, depth_limit):
 
 def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True):
     """``run_servo_loop`` of a BuiltLoop with its scenario's ``settings``
-    (ServoSettings: period, max_steps, max_wall_s): the goal's s* gives the pixel
-    error, the BuiltLoop's ``joint_limit`` the joint-limit stop."""
+    (ServoSettings: period, max_steps or a tracking run's duration, max_lost_s,
+    max_wall_s): the goal's s* gives the pixel error, the BuiltLoop's
+    ``joint_limit`` the joint-limit stop."""
     goal_pixels = built.camera.normalized_to_pixel(built.goal.s_star.reshape(-1, 2))
     return run_servo_loop(
-        built.diagram, period=settings.period, max_steps=settings.max_steps,
+        built.diagram, period=settings.period, max_steps=settings.run_steps,
         camera=built.camera, depth_limit=built.depth_limit, desired_pixels=goal_pixels,
         stop_when_lost=stop_when_lost, simulator_hook=simulator_hook,
-        joint_limit=built.joint_limit, max_wall_s=settings.max_wall_s)
+        joint_limit=built.joint_limit, max_wall_s=settings.max_wall_s,
+        tracking=settings.is_tracking_run,
+        max_lost_steps=int(round(settings.max_lost_s / settings.period)))

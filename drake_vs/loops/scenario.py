@@ -18,7 +18,15 @@ from drake_vs.loops.law_configs import (
     Proportional,
     largest_gain,
 )
+from drake_vs.control.tracking import check_integral_gain
 from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
+from drake_vs.loops.target_configs import TARGET_CONFIGS, Fixed, TargetConfig
+from drake_vs.loops.tracking_configs import (
+    TRACKING_CONFIGS,
+    Integral,
+    NoCompensation,
+    TrackingConfig,
+)
 from drake_vs.loops.yaml_checks import check_unique_keys, check_yaml_types, yaml_error_text
 
 __all__ = ["MAX_STEPS", "PERIOD_RANGE", "ServoSettings", "load_scenario_file"]
@@ -62,6 +70,18 @@ class ServoSettings:
     exceeds ``divergence_depth_ratio`` (> 1) × the largest initial or desired
     depth or a value stops being finite (``diverged``), or when it has run
     ``max_wall_s`` seconds of wall-clock time (> 0; .inf: no limit).
+
+    A moving target (34.8): ``target`` is its motion from the scene's pose
+    (``target_configs``: ``!Fixed {}``, ``!ConstantVelocity {twist}``,
+    ``!Sinusoid {…}``, ``!Waypoints {…}``) and ``tracking`` the law's estimate of
+    ∂e/∂t (``tracking_configs``: ``!NoCompensation {}``, ``!Integral {gain}``,
+    ``!FiniteDifference {}``, ``!Kalman {…}``, ``!KnownTwist {}``). A run with
+    ``duration`` > 0 [s] is a tracking run (a moving target needs one): it does
+    not stop at ``stop_error``, runs duration/period samples and ends
+    ``tracking``, and its summary reports the error over the final
+    ``steady_window`` [s]. Lost features do not end it at once: the law holds a
+    zero twist, and only features lost for more than ``max_lost_s`` [s] (or at
+    its last sample) end it ``features_lost``.
     """
 
     diagram: str = ""
@@ -73,6 +93,30 @@ class ServoSettings:
     stop_error: float = 1e-6
     divergence_depth_ratio: float = 20.0
     max_wall_s: float = math.inf
+    target: TargetConfig = dataclasses.field(default_factory=Fixed)
+    tracking: TrackingConfig = dataclasses.field(default_factory=NoCompensation)
+    duration: float = 0.0
+    steady_window: float = 1.0
+    max_lost_s: float = 2.0
+
+    @property
+    def is_tracking_run(self):
+        """Whether the run is a tracking run (``duration`` > 0)."""
+        return self.duration > 0.0
+
+    @property
+    def convergence_threshold(self):
+        """‖e‖ below which a law reports CONVERGED: ``stop_error``, none (0) in a
+        tracking run, which goes on to its duration."""
+        return 0.0 if self.is_tracking_run else self.stop_error
+
+    @property
+    def run_steps(self):
+        """The samples a run takes at most: duration/period + 1 for a tracking
+        run (t = 0 to ``duration``), else ``max_steps``."""
+        if self.is_tracking_run:
+            return int(round(self.duration / self.period)) + 1
+        return self.max_steps
 
     @classmethod
     def Load(cls, *, filename=None, data=None):
@@ -108,6 +152,7 @@ class ServoSettings:
         if isinstance(self.law, Lqg) and getattr(self.scheme, "own_law", False):
             raise ValueError(f"law: !Lqg needs the scheme's L̂, and {self.scheme.name} "
                              f"has a law of its own")
+        self._ValidateTracking(period)
         name = "gain.gain_at_zero" if isinstance(self.gain, Adaptive) else "gain"
         gains = {name: largest_gain(self.gain)} | {f"scheme.{name}": getattr(self.scheme, name)
                                        for name in getattr(self.scheme, "gain_fields", ())}
@@ -117,6 +162,44 @@ class ServoSettings:
                     f"{name}: must be < 2/period = {2.0 / period:.4g}, got {gain:g}: at "
                     f"λ·period = {gain * period:.3g} ≥ 2 the sampled loop "
                     f"e_(k+1) = (1 − λ·period) e_k diverges")
+
+    def _ValidateTracking(self, period):
+        """The moving-target fields (the class docstring)."""
+        if not isinstance(self.target, TARGET_CONFIGS):
+            raise ValueError(f"target: expected a target motion (one of "
+                             f"{', '.join(c.__name__ for c in TARGET_CONFIGS)}), got "
+                             f"{self.target!r}")
+        self.target.Validate("target")
+        if not isinstance(self.tracking, TRACKING_CONFIGS):
+            raise ValueError(f"tracking: expected a tracking law (one of "
+                             f"{', '.join(c.__name__ for c in TRACKING_CONFIGS)}), got "
+                             f"{self.tracking!r}")
+        self.tracking.Validate("tracking")
+        duration = check_range("duration", self.duration, at_least=0.0,
+                               at_most=MAX_STEPS * period, unit=" s",
+                               why=f"at most MAX_STEPS = {MAX_STEPS} samples")
+        check_range("steady_window", self.steady_window, above=0.0, unit=" s")
+        check_range("max_lost_s", self.max_lost_s, at_least=0.0, unit=" s")
+        if not isinstance(self.target, Fixed) and duration == 0.0:
+            raise ValueError(f"duration: a moving target ({self.target.name}) needs a "
+                             f"tracking run, duration > 0 [s]")
+        if duration > 0.0 and not self.steady_window <= duration:
+            raise ValueError(f"steady_window: must be ≤ duration = {duration:g} s, got "
+                             f"{self.steady_window:g}")
+        if self.tracking.mode is not None:
+            if getattr(self.scheme, "own_law", False):
+                raise ValueError(f"tracking: !{type(self.tracking).__name__} feeds "
+                                 f"−L̂⁺ ∂ê/∂t to the law v = −λ L̂⁺ e, and "
+                                 f"{self.scheme.name} has a law of its own")
+            if isinstance(self.law, Lqg):
+                raise ValueError(f"tracking: !{type(self.tracking).__name__} needs "
+                                 f"law: !Proportional {{}} (the LQG law has its own "
+                                 f"filter)")
+        if isinstance(self.tracking, Integral):
+            gains = ([self.gain.gain_at_zero, self.gain.gain_at_infinity]
+                     if isinstance(self.gain, Adaptive) else [self.gain])
+            for gain in gains:
+                check_integral_gain("tracking.gain", self.tracking.gain, gain, period)
 
 
 def load_scenario_file(schema, *, filename=None, data=None):

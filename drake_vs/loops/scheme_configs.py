@@ -33,6 +33,7 @@ from drake_vs.interaction.numerical import PROBE_PATTERNS
 
 __all__ = [
     "BROYDEN_STARTS",
+    "Centroid",
     "DEPTH_SOURCES",
     "Hybrid25d",
     "Hybrid25dHomography",
@@ -298,8 +299,26 @@ class IbvsMoments(_ImageFeatures):
     points_for: typing.ClassVar[str] = "a polygon with an area"
 
 
+@dataclasses.dataclass
+class Centroid:
+    """Gaze control (Fig. 34.16): s = (x̄, ȳ), the centroid of the image points
+    (k = 2), toward the centroid of s*; L̂ the mean of the points' L_x (34.12)
+    with the measured depths Z (``depth: measured``) or the goal's Z*
+    (``desired``). On 6 dof the law's twist is L̂⁺'s minimum-norm one; on a
+    pan-tilt head J_s = L̂ ᶜX_N J(q) is 2×2."""
+
+    depth: str = "measured"
+    name: typing.ClassVar[str] = "centroid"
+    min_points: typing.ClassVar[int] = 1
+    points_for: typing.ClassVar[str] = "a centroid"
+    spread: typing.ClassVar[bool] = False
+
+    def Validate(self, prefix="scheme"):
+        check_choice(f"{prefix}.depth", self.depth, DEPTH_SOURCES)
+
+
 SCHEME_CONFIGS = (IbvsPoints, PbvsCto, PbvsCstarTc, Partitioned, Switching, Hybrid25d,
                   Hybrid25dHomography, HybridTcXg, IbvsPolar, IbvsSpherical, IbvsUvz,
-                  IbvsStereo, IbvsLines, IbvsMoments)
+                  IbvsStereo, IbvsLines, IbvsMoments, Centroid)
 
 SchemeConfig = typing.Union[SCHEME_CONFIGS]

@@ -132,7 +132,7 @@ def add_partitioned(builder, config, goal, measurements, settings):
     controller = builder.AddNamedSystem("controller", PartitionedController(
         desired_features=goal.s_star, gain=law_gain(settings.gain),
         gain_vz=config.gain_vz, gain_wz=config.gain_wz, period=settings.period,
-        convergence_threshold=settings.stop_error))
+        convergence_threshold=settings.convergence_threshold))
     return _point_law_ports(builder, controller, goal, measurements)
 
 
@@ -141,7 +141,7 @@ def add_switching(builder, config, goal, measurements, settings):
         desired_features=goal.s_star, desired_depths=goal.Z_star, X_CdO=goal.X_CdO,
         gain=law_gain(settings.gain), gamma_I=config.gamma_I, gamma_P=config.gamma_P,
         period=settings.period, interaction=config.interaction,
-        convergence_threshold=settings.stop_error))
+        convergence_threshold=settings.convergence_threshold))
     X_CO, _ = target_pose(builder, goal, measurements)
     builder.Connect(X_CO, controller.GetInputPort("X_CO"))
     ports = _point_law_ports(builder, controller, goal, measurements)

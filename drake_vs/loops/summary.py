@@ -2,8 +2,11 @@
 status, and a simulated scenario's result."""
 
 import dataclasses
+import math
 
 import numpy as np
+
+from drake_vs.control.status import ServoStatus
 
 from drake_vs.reporting.trace import Trace
 
@@ -45,4 +48,34 @@ def summarize_run(run, settings=None):
            if "true_pixel_error_rms" in trace.columns else {}),
         **({"gain_solves": int(last("gain_solves"))}
            if "gain_solves" in trace.columns and len(trace) else {}),
+        **(_steady_fields(trace, settings.steady_window)
+           if settings is not None and settings.is_tracking_run else {}),
+    }
+
+
+def _steady_fields(trace, window):
+    """A tracking run's error over its final ``window`` [s] (the samples with
+    t ≥ t_final − window): the mean and largest ‖e‖ (over the samples with their
+    features measured), the RMS of the pixel error (and of the true one, with
+    noisy features), and how many samples had lost their features."""
+    t = trace["t"]
+    lost = int(np.sum(trace["status"] == ServoStatus.FEATURES_LOST))
+    if not t.size:
+        return {"steady_window": [math.nan, math.nan], "lost_samples": lost}
+    rows = t >= t[-1] - window - 1e-9
+    e = trace["e_norm"][rows]
+    e = e[np.isfinite(e)]
+
+    def rms(name):
+        values = trace[name][rows]
+        return float(np.sqrt(np.mean(values * values)))
+
+    return {
+        "steady_window": [float(t[rows][0]), float(t[-1])],
+        "steady_error_mean": float(np.mean(e)) if e.size else math.nan,
+        "steady_error_max": float(np.max(e)) if e.size else math.nan,
+        "steady_pixel_error_rms": rms("pixel_error_rms"),
+        **({"steady_true_pixel_error_rms": rms("true_pixel_error_rms")}
+           if "true_pixel_error_rms" in trace.columns else {}),
+        "lost_samples": lost,
     }

@@ -19,6 +19,7 @@ from pydrake.common.schema import Transform
 
 from drake_vs.checks import (
     MAX_ANGLE_DEG,
+    check_integer,
     check_range,
     check_transform,
 )
@@ -38,6 +39,7 @@ __all__ = [
     "MAX_FREQUENCY_HZ",
     "MAX_SPEED",
     "MAX_WAYPOINT_TIME",
+    "Occlusion",
     "Sinusoid",
     "TARGET_CONFIGS",
     "TargetConfig",
@@ -181,3 +183,23 @@ class Waypoints:
 
 TARGET_CONFIGS = (Fixed, ConstantVelocity, Sinusoid, Waypoints)
 TargetConfig = typing.Union[TARGET_CONFIGS]
+
+
+@dataclasses.dataclass
+class Occlusion:
+    """Some of the target's points hidden for ``duration`` [s] from ``start`` [s]
+    (an occluder passing in front): their features are lost meanwhile. A
+    duration of 0 (the default) hides nothing."""
+
+    start: float = 0.0
+    duration: float = 0.0
+    points: typing.List[int] = dataclasses.field(default_factory=lambda: [0])
+
+    def Validate(self, prefix, num_points):
+        check_range(f"{prefix}.start", self.start, at_least=0.0, unit=" s")
+        check_range(f"{prefix}.duration", self.duration, at_least=0.0, unit=" s")
+        if self.duration > 0.0 and not self.points:
+            raise ValueError(f"{prefix}.points: name at least one point to hide")
+        for i, point in enumerate(self.points):
+            check_integer(f"{prefix}.points[{i}]", point, minimum=0,
+                          maximum=num_points - 1)

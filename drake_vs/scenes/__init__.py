@@ -1,18 +1,31 @@
-"""Scene builders (layer 4): the arm, the target, the cameras, added to a builder."""
+"""Scene builders (layer 4): the arm, the pan-tilt head, the target (fixed or
+moving), the cameras, added to a builder."""
 
 from drake_vs.scenes.arm import TARGET_POINTS_O, VIPER850_Q_READY
+from drake_vs.scenes.arm_reach import check_arm_target_path, check_camera_path_reachable
 from drake_vs.scenes.arm_station import ARM_DYNAMICS, AddArmStation, ArmStation, PdGains
 from drake_vs.scenes.camera_ik import solve_camera_ik
+from drake_vs.scenes.moving_target import AddMovingTarget, AddOccluder, MovingBody
+from drake_vs.scenes.pan_tilt import AddPanTilt
+from drake_vs.scenes.pan_tilt_station import AddPanTiltStation, PanTiltStation
 from drake_vs.scenes.rgbd_camera import AddRgbdCamera, CameraModelFromConfig
 
 __all__ = [
     "ARM_DYNAMICS",
     "AddArmStation",
+    "AddMovingTarget",
+    "AddOccluder",
+    "AddPanTilt",
+    "AddPanTiltStation",
     "AddRgbdCamera",
     "ArmStation",
     "CameraModelFromConfig",
+    "MovingBody",
+    "PanTiltStation",
     "PdGains",
     "TARGET_POINTS_O",
     "VIPER850_Q_READY",
+    "check_arm_target_path",
+    "check_camera_path_reachable",
     "solve_camera_ik",
 ]

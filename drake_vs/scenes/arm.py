@@ -33,10 +33,7 @@ import math
 
 import numpy as np
 
-from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
-
-from drake_vs.models import ConfigureParser
+from drake_vs.models import AddWeldedModel
 
 VIPER850_URL = "package://drake_vs/viper850.urdf"
 TARGET_PLATE_URL = "package://drake_vs/target_plate.sdf"
@@ -116,21 +113,6 @@ def viper850_forward_kinematics(q):
     return T
 
 
-def _parser_for(plant, parser):
-    if parser is None:
-        parser = Parser(plant)
-    if not parser.package_map().Contains("drake_vs"):
-        ConfigureParser(parser)
-    return parser
-
-
-def _add_welded(plant, parser, url, frame_name, X_WF):
-    (instance,) = _parser_for(plant, parser).AddModelsFromUrl(url)
-    X_WF = RigidTransform() if X_WF is None else RigidTransform(X_WF)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(frame_name, instance), X_WF)
-    return instance
-
-
 def AddViper850(plant, parser=None, *, X_WB=None):
     """Adds the Viper 850 arm (``viper850``) and welds its ``base_link`` to the world.
 
@@ -147,7 +129,7 @@ def AddViper850(plant, parser=None, *, X_WB=None):
     Returns:
         The ModelInstanceIndex of the arm.
     """
-    return _add_welded(plant, parser, VIPER850_URL, "base_link", X_WB)
+    return AddWeldedModel(plant, parser, VIPER850_URL, "base_link", X_WB)
 
 
 def AddTarget(plant, parser=None, *, X_WO):
@@ -162,7 +144,7 @@ def AddTarget(plant, parser=None, *, X_WO):
     Returns:
         The ModelInstanceIndex of the plate.
     """
-    return _add_welded(plant, parser, TARGET_PLATE_URL, "plate", X_WO)
+    return AddWeldedModel(plant, parser, TARGET_PLATE_URL, "plate", X_WO)
 
 
 def AddFloor(plant, parser=None, *, X_WF=None):
@@ -177,4 +159,4 @@ def AddFloor(plant, parser=None, *, X_WF=None):
     Returns:
         The ModelInstanceIndex of the floor.
     """
-    return _add_welded(plant, parser, FLOOR_URL, "floor", X_WF)
+    return AddWeldedModel(plant, parser, FLOOR_URL, "floor", X_WF)

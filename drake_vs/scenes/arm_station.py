@@ -26,6 +26,12 @@ joint-limit constraint, and the SAP contact solver then fails to converge (seen
 with q5 held at its 120° limit); the dynamic station also saturates q_d = ∫ q̇
 at these limits, since q_d runs ahead of the measured q that the command's
 limits are computed from.
+
+A moving target (``moving_target=True``): the station then adds no plate to
+either plant (``plate_frame`` is None) and the caller poses one on the rendering
+SceneGraph from a pose port, ``drake_vs.scenes.moving_target.AddMovingTarget(
+builder, scene_graph=station.scene_graph, X_WO=...)``. Only the camera sees it;
+the dynamic plant's contact does not.
 """
 
 import dataclasses
@@ -76,7 +82,8 @@ class ArmStation:
         scene_graph: the SceneGraph with the "vtk" renderer.
         arm: the arm's ModelInstanceIndex (in both plants).
         camera_frame: the arm's ``camera_optical`` frame (of ``plant``).
-        plate_frame: the target's frame O (``plate``, of ``plant``).
+        plate_frame: the target's frame O (``plate``, of ``plant``); None with
+            ``moving_target=True`` (no plate in the plants: see the module).
         velocity_command: input port of q̇ (the joint-velocity command).
         position: output port of the arm's q (measured, from the plant, when
             dynamic).
@@ -112,28 +119,37 @@ def _per_joint(name, values, n):
 
 
 def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
-                  time_step=1e-3, pd_gains=None):
+                  time_step=1e-3, pd_gains=None, moving_target=False):
     """Adds the Viper 850, the floor and the target plate at X_WO, and their motion
     from a q̇ command, to ``builder``.
 
     Args:
         builder: a DiagramBuilder.
         X_WO: RigidTransform of the plate's frame O in the world (the arm's base
-            is the world origin).
+            is the world origin); None with ``moving_target``.
         q_initial: (6,) the arm's q at t = 0 [rad].
         dynamics: "kinematic" or "dynamic" (module docstring).
         time_step: the discrete plant's step [s] (dynamic only).
         pd_gains: PdGains (dynamic only; default PdGains()).
+        moving_target: True to add no plate (the caller adds ``AddMovingTarget``
+            on ``station.scene_graph``; module docstring).
 
     Returns:
         ArmStation.
 
     Raises:
         ValueError: an unknown ``dynamics``, a q_initial not of 6 finite values,
-            a non-positive time_step, bad gains.
+            a non-positive time_step, bad gains, a ``moving_target`` not a
+            bool or with an X_WO other than None.
     """
     dynamic = check_choice("dynamics", dynamics, ARM_DYNAMICS) == "dynamic"
     q_initial = check_shape("q_initial", q_initial, (6,))
+    if not isinstance(moving_target, bool):
+        raise ValueError(f"moving_target: must be True or False, got {moving_target!r}")
+    if moving_target and X_WO is not None:
+        raise ValueError("X_WO: must be None with moving_target=True (the plate's pose "
+                         "then comes from AddMovingTarget's X_WO port)")
+    add_plate = not moving_target
     if dynamic:
         time_step = check_positive("time_step", time_step)
         gains = pd_gains or PdGains()
@@ -142,7 +158,7 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
 
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(RenderEngineVtkParams()))
-    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO)
+    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO, add_plate)
     plant.Finalize()
     plant.SetDefaultPositions(arm, q_initial)
     # The rendered model follows q; the plant is not in the diagram: the systems
@@ -160,7 +176,8 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     desired_position = integrator.get_output_port()
     dynamic_plant = None
     if dynamic:
-        dynamic_plant = _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd)
+        dynamic_plant = _add_dynamic_plant(builder, X_WO, add_plate, q_initial,
+                                           time_step, kp, kd)
         saturation = builder.AddNamedSystem("desired_position_limits",
                                             Saturation(q_lower, q_upper))
         builder.Connect(integrator.get_output_port(), saturation.get_input_port())
@@ -184,29 +201,31 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     return ArmStation(
         plant=plant, scene_graph=scene_graph, arm=arm,
         camera_frame=plant.GetFrameByName("camera_optical", arm),
-        plate_frame=plant.GetFrameByName("plate"),
+        plate_frame=plant.GetFrameByName("plate") if add_plate else None,
         velocity_command=command.get_input_port(), position=position,
         desired_position=desired_position, position_lower_limits=q_lower,
         position_upper_limits=q_upper, dynamic_plant=dynamic_plant)
 
 
-def _add_work_cell(plant, scene_graph, X_WO):
-    """The arm, the floor and the plate in ``plant``, registered with
-    ``scene_graph``; returns (plant, the arm's model instance)."""
+def _add_work_cell(plant, scene_graph, X_WO, add_plate):
+    """The arm, the floor and (if ``add_plate``) the plate in ``plant``, registered
+    with ``scene_graph``; returns (plant, the arm's model instance)."""
     plant.RegisterAsSourceForSceneGraph(scene_graph)
     parser = ConfigureParser(Parser(plant))
     arm = AddViper850(plant, parser)
     AddFloor(plant, parser)
-    AddTarget(plant, parser, X_WO=X_WO)
+    if add_plate:
+        AddTarget(plant, parser, X_WO=X_WO)
     return plant, arm
 
 
-def _add_dynamic_plant(builder, X_WO, q_initial, time_step, kp, kd):
+def _add_dynamic_plant(builder, X_WO, add_plate, q_initial, time_step, kp, kd):
     """The discrete plant with PD-controlled joints (gains kp, kd) and its
     contact-only SceneGraph, in ``builder`` (module docstring). Parsed like the
     rendered model, its arm has the same model instance index."""
     contact_scene_graph = builder.AddNamedSystem("contact_scene_graph", SceneGraph())
-    plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph, X_WO)
+    plant, arm = _add_work_cell(MultibodyPlant(time_step), contact_scene_graph, X_WO,
+                                add_plate)
     # Not GetJointActuatorIndices(arm): before Finalize that returns [] for a model
     # instance. All the plant's actuators are the arm's six, in joint order.
     for i, index in enumerate(plant.GetJointActuatorIndices()):

@@ -8,17 +8,23 @@ from drake_vs.systems.feature_detector import FeatureDetector
 from drake_vs.systems.feature_noise import FeatureNoise
 from drake_vs.systems.feature_trajectory import FeatureTrajectorySource
 from drake_vs.systems.frame_pose import FramePoseFromPositions
+from drake_vs.systems.free_body_positions import FreeBodyPositions
 from drake_vs.systems.free_flying_camera import FreeFlyingCamera
 from drake_vs.systems.interaction_matrix_estimator import InteractionMatrixEstimator
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
 from drake_vs.systems.lqg_servo_controller import LqgServoController
+from drake_vs.systems.meshcat_pose import MeshcatPoseSetter
 from drake_vs.systems.numerical_interaction_estimator import NumericalInteractionEstimator
+from drake_vs.systems.occluder_pose import OccluderPose
 from drake_vs.systems.point_projector import PointProjector
 from drake_vs.systems.realized_motion import RealizedJointVelocity, RealizedTwist
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
+from drake_vs.systems.relative_pose import RelativePose
 from drake_vs.systems.scheme_controllers import PartitionedController, SwitchingController
 from drake_vs.systems.servo_diagnostics import ServoDiagnostics
+from drake_vs.systems.target_motion_estimator import TargetMotionEstimator
 from drake_vs.systems.target_trajectory_source import TargetTrajectorySource
+from drake_vs.systems.timed_occlusion import TimedOcclusion
 from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
 from drake_vs.systems.visual_servo_controller import VisualServoController
 
@@ -31,21 +37,27 @@ __all__ = [
     "FeaturesFromPose",
     "FeaturesFromVectors",
     "FramePoseFromPositions",
+    "FreeBodyPositions",
     "FreeFlyingCamera",
     "HomographyEstimator",
     "InteractionMatrixEstimator",
     "JointSpaceMapper",
     "LqgServoController",
+    "MeshcatPoseSetter",
     "NumericalInteractionEstimator",
+    "OccluderPose",
     "PartitionedController",
     "PointProjector",
     "PoseEstimator",
     "PoseFeatures",
     "RealizedJointVelocity",
     "RealizedTwist",
+    "RelativePose",
     "ServoDiagnostics",
     "StereoDepthEstimator",
     "SwitchingController",
+    "TargetMotionEstimator",
     "TargetTrajectorySource",
+    "TimedOcclusion",
     "VisualServoController",
 ]

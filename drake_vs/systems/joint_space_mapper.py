@@ -23,6 +23,8 @@ class JointSpaceMapper(Diagram):
         - joint_velocity (mode="joint")
         - error          (mode="direct")
         - interaction_matrix   (mode="direct")
+        - error_time_derivative (mode="direct", optional)
+        - law_status (mode="direct", optional)
         - position
         output_ports:
         - velocity_command
@@ -53,10 +55,15 @@ class JointSpaceMapper(Diagram):
     mode="joint": q̇ on ``joint_velocity`` as it is (a law that computes q̇
     itself, from a numerical Ĵ_s: the end of 34.9), only kept to the limits below.
 
-    mode="direct": q̇ = −λ Ĵ_s⁺ e + (I − Ĵ_s⁺Ĵ_s)(−k ∇h) (34.38 without ∂e/∂t),
-    with Ĵ_s = L̂ J_vw, e on ``error`` (k) and L̂ on ``interaction_matrix`` (k×6,
-    row-major, columns in (v, ω) order). The damping then acts on the singular
-    values of Ĵ_s; ``manipulability`` still reports the camera Jacobian's σ_min.
+    mode="direct": q̇ = −Ĵ_s⁺ (λ e + ∂ê/∂t) + (I − Ĵ_s⁺Ĵ_s)(−k ∇h) (34.38),
+    with Ĵ_s = L̂ J_vw, e on ``error`` (k), L̂ on ``interaction_matrix`` (k×6,
+    row-major, columns in (v, ω) order) and the feed-forward ∂ê/∂t (k) on
+    ``error_time_derivative`` (a tracking law's estimate, a planned s*'s −ṡ*);
+    left unconnected it is 0 (34.38 without the term). With the law's ``status``
+    on ``law_status`` (a ServoStatus code), a FEATURES_LOST sample gives q̇ = 0,
+    as the law's own twist is then: its e is stale. The damping then acts on
+    the singular values of Ĵ_s; ``manipulability`` still reports the camera
+    Jacobian's σ_min.
 
     J⁺_μ is the damped least-squares inverse (``damped_pseudo_inverse``): constant
     damping μ = ``damping`` when ``singular_threshold`` is 0, else μ = 0 while

@@ -22,6 +22,7 @@ from drake_vs.control.joint_limits import (
     blocked_joints,
     position_limited_velocity_bounds,
 )
+from drake_vs.control.status import ServoStatus
 from drake_vs.spatial import reorder_twist
 from drake_vs.systems._ports import PackedLayout
 
@@ -110,7 +111,11 @@ class JointVelocity(LeafSystem):
             self._gain_index = self.DeclareNumericParameter(BasicVector([gain]))
             self._error_port = self.DeclareVectorInputPort("error", self._k)
             self._L_port = self.DeclareVectorInputPort("interaction_matrix", 6 * self._k)
+            self._de_dt_port = self.DeclareVectorInputPort("error_time_derivative",
+                                                           self._k)
+            self._status_port = self.DeclareVectorInputPort("law_status", 1)
             prerequisites |= {self._error_port.ticket(), self._L_port.ticket(),
+                              self._de_dt_port.ticket(), self._status_port.ticket(),
                               self.numeric_parameter_ticket(
                                   NumericParameterIndex(self._gain_index))}
         self._q_port = self.DeclareVectorInputPort("position", nq)
@@ -167,11 +172,20 @@ class JointVelocity(LeafSystem):
             if not np.all(np.isfinite(requested)):
                 requested = np.zeros(nv)
             sigma = np.linalg.svd(J, compute_uv=False)
+        elif (self._status_port.HasValue(context) and
+              self._status_port.Eval(context)[0] == ServoStatus.FEATURES_LOST):
+            # The law's e is stale where features were lost: no command, as the
+            # law's own twist is zero then.
+            requested = np.zeros(nv)
+            sigma = np.linalg.svd(J, compute_uv=False)
         else:
             L = self._L_port.Eval(context).reshape(self._k, 6)
             gain = context.get_numeric_parameter(self._gain_index).GetAtIndex(0)
+            de_dt = (self._de_dt_port.Eval(context)
+                     if self._de_dt_port.HasValue(context) else None)
             requested = direct_joint_law(
-                L @ J, self._error_port.Eval(context), gain, **options).joint_velocity
+                L @ J, self._error_port.Eval(context), gain, error_time_derivative=de_dt,
+                **options).joint_velocity
             sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
         lower, upper = self._v_lower, self._v_upper
         if self._limit_tau is not None:

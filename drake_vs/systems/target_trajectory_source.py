@@ -20,7 +20,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.trajectories import PiecewisePose
 
 from drake_vs.checks import check_positive, check_shape
-from drake_vs.spatial import reorder_twist, se3_exp
+from drake_vs.spatial import reorder_twist, se3_exp, theta_u_from_rotation
 from drake_vs.systems._ports import rigid_transform_value
 
 __all__ = [
@@ -157,12 +157,14 @@ class TargetTrajectorySource(LeafSystem):
         output_ports:
         - X_WO
         - V_WO
+        - target_pose
 
     ``X_WO`` (a RigidTransform) is X̄_WO · X_O₀O(t) for the ``motion``'s X_O₀O(t),
     X̄_WO = ``X_WO_initial``; ``V_WO`` (6) is the target's body twist
     (vx, vy, vz, ωx, ωy, ωz) of O relative to W, expressed in O (the chapter's
     (v, ω) order; Drake's V_WO_O reordered). Both depend on time only: the system
     has no state and no inputs; connect ``X_WO`` to ``PointProjector``'s ``X_WO``.
+    ``target_pose`` (6) is X_WO as (p_WO, θu_WO), for a trace.
 
     Args:
         motion: a TargetMotion (or a config's ``MakeMotion()``).
@@ -185,6 +187,9 @@ class TargetTrajectorySource(LeafSystem):
         self.DeclareVectorOutputPort(
             "V_WO", BasicVector(6), self._CalcTwist,
             prerequisites_of_calc={self.time_ticket()})
+        self.DeclareVectorOutputPort(
+            "target_pose", BasicVector(6), self._CalcPoseVector,
+            prerequisites_of_calc={self.time_ticket()})
 
     @property
     def motion(self):
@@ -200,3 +205,8 @@ class TargetTrajectorySource(LeafSystem):
 
     def _CalcTwist(self, context, output):
         output.SetFromVector(self._motion.CalcTwist(context.get_time()))
+
+    def _CalcPoseVector(self, context, output):
+        X_WO = self.CalcPoseAt(context.get_time())
+        output.SetFromVector(np.concatenate([
+            X_WO.translation(), theta_u_from_rotation(X_WO.rotation().matrix())]))
