@@ -30,6 +30,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_interaction_modes.py
 	$(PY) benchmarks/bench_tracking.py
 	$(PY) benchmarks/bench_pan_tilt.py
+	$(PY) benchmarks/bench_joint_laws.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -7,5 +7,6 @@ __all__ = ["DIAGRAMS"]
 DIAGRAMS = {
     "free_camera": "drake_vs.diagrams.free_camera",
     "arm_ibvs": "drake_vs.diagrams.arm_ibvs",
+    "arm_eye_to_hand": "drake_vs.diagrams.arm_eye_to_hand",
     "pan_tilt": "drake_vs.diagrams.pan_tilt",
 }

@@ -23,13 +23,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraConfig
 
-from drake_vs.checks import (
-    check_choice,
-    check_non_negative,
-    check_range,
-    check_shape,
-    check_transform,
-)
+from drake_vs.checks import check_choice, check_transform
 from drake_vs.loops import (
     AddDiskCamera,
     AddEyeInHandArm,
@@ -37,28 +31,25 @@ from drake_vs.loops import (
     BuiltLoop,
     ExportLoopOutputs,
     RunResult,
-    ServoSettings,
     check_points_visible,
     depth_limit,
     run_and_write,
     run_built_loop,
     summarize_run,
 )
-from drake_vs.loops.robots import AddRealizedMotion, check_joint_law
-from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size, check_scheme_views
-from drake_vs.loops.stall import JointLimitStop
+from drake_vs.loops.arm_settings import ArmSettings
+from drake_vs.loops.calibration import law_camera_mount
+from drake_vs.loops.extrinsic_configs import Extrinsics
+from drake_vs.loops.probe import RenderedProbe
+from drake_vs.loops.robots import AddRealizedMotion
+from drake_vs.loops.scene_checks import check_scheme_views
 from drake_vs.loops.target_configs import Fixed, Occlusion
 from drake_vs.loops.target_motion import AddTargetMotion, AddTrueTargetPose, final_X_CO
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
-from drake_vs.scenes.arm import (
-    TARGET_POINTS_O,
-    VIPER850_POSITION_LOWER,
-    VIPER850_POSITION_UPPER,
-    VIPER850_Q_READY,
-)
-from drake_vs.scenes.arm_station import ARM_DYNAMICS, RENDERER_NAME, AddArmStation, PdGains
-from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
+from drake_vs.scenes.arm import TARGET_POINTS_O
 from drake_vs.scenes.arm_reach import check_arm_target_path
+from drake_vs.scenes.arm_station import RENDERER_NAME, AddArmStation
+from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
 from drake_vs.spatial import pose_error
 from drake_vs.systems import CameraPathVisualizer
 
@@ -71,56 +62,29 @@ _VIEW_TARGET_FROM_PLATE = np.array([-0.12, 0.0, 0.3])
 
 
 @dataclasses.dataclass
-class Scenario(ServoSettings):
+class Scenario(ArmSettings):
     """An eye-in-hand scenario for the Viper 850 (see diagrams/arm_*.yaml).
 
-    The servo fields (``scheme``, ``gain``, ``period``, ``max_steps``,
-    ``stop_error``, ``divergence_depth_ratio``, ``max_wall_s``) are ServoSettings'.
-    ``image_size`` [px] and ``fov_y_deg`` keep to ``check_image_size`` and
-    ``check_fov_y_deg``; ``time_step`` is in [0.1 ms, period]. ``X_WO`` is the
+    The servo fields are ServoSettings', the arm's ArmSettings'. ``X_WO`` is the
     target plate's pose in the world (the arm's base is the world origin),
-    ``X_CO_desired`` the plate in the camera frame at the goal, ``q_initial`` the
-    arm's start [rad]. ``dynamics`` is "kinematic" or "dynamic" (the plant with
-    joint PD control, ``time_step``, ``pd_gains``). ``desired_features``: "taught"
-    (rendered at the goal) or "model" (projected). ``intrinsics_error``: the
-    detector's intrinsics (f_x, f_y, c_u, c_v) are the true ones × (1 + error).
-    ``joint_law``: the arm follows the law's camera twist ("twist", 34.35),
-    applies q̇ = −λ Ĵ_s⁺ e with Ĵ_s = L̂ ᶜX_N J(q) ("direct", 34.38; then the
-    trace's twist columns are the law's −λ L̂⁺ e, not applied), or with Ĵ_s
-    learned from its joints' motion ("estimated", the end of 34.9; then the
-    twist columns are q̇). ``damping``,
-    ``singular_threshold`` and ``position_limit_time_constant`` (in (period, 10 s])
-    are the JointSpaceMapper's. ``q_initial`` is within the joint limits.
-    ``joint_limit`` (a JointLimitStop) says when a joint held
-    at its limit ends the run with ``joint_limit``. ``target`` moves the plate
-    from X_WO (ServoSettings; the rendered plate follows it), on a path that the
-    arm can follow with the camera at X_CO_desired within its joint position and
-    velocity limits (checked at build time); ``occlusion`` puts a dark box in
-    front of some of its disks for a while.
+    ``X_CO_desired`` the plate in the camera frame at the goal.
+    ``desired_features``: "taught" (rendered at the goal) or "model" (projected).
+    ``target`` moves the plate from X_WO (ServoSettings; the rendered plate
+    follows it), on a path that the arm can follow with the camera at
+    X_CO_desired within its joint position and velocity limits (checked at
+    build time); ``occlusion`` puts a dark box in front of some of its disks for
+    a while. ``camera_mount`` is the wrist camera's mount on the flange as the
+    joint law knows it (``Extrinsics``: the true one, or calibrated by
+    ``calibrateHandEye`` from rendered poses, with an optional error on top);
+    the default is the plant's camera frame itself.
     """
 
     diagram: str = "arm_ibvs"
-    gain: float = 3.0
-    period: float = 1.0 / 30.0
-    max_steps: int = 300
-    divergence_depth_ratio: float = 5.0
-    image_size: list[int] = dataclasses.field(default_factory=lambda: [320, 240])
-    fov_y_deg: float = 45.0
-    q_initial: list[float] = dataclasses.field(
-        default_factory=lambda: list(VIPER850_Q_READY))
     X_WO: Transform = dataclasses.field(default_factory=Transform)
     X_CO_desired: Transform = dataclasses.field(default_factory=Transform)
-    joint_law: str = "twist"
-    dynamics: str = "kinematic"
-    time_step: float = 2e-3
-    pd_gains: PdGains = dataclasses.field(default_factory=PdGains)
     desired_features: str = "taught"
-    intrinsics_error: float = 0.0
-    damping: float = 0.0
-    singular_threshold: float = 0.0
-    position_limit_time_constant: float = 0.1
-    joint_limit: JointLimitStop = dataclasses.field(default_factory=JointLimitStop)
     occlusion: Occlusion = dataclasses.field(default_factory=Occlusion)
+    camera_mount: Extrinsics = dataclasses.field(default_factory=Extrinsics)
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -136,6 +100,7 @@ class Setup:
     camera_config: CameraConfig
     camera: object  # The detector's (possibly miscalibrated) PinholeCamera.
     taught: TaughtGoal | None = None  # Set by build.
+    camera_mount: tuple | None = None  # (flange, X̂_NC, X_NC), set by build.
 
 
 def _camera_config(scenario):
@@ -149,45 +114,12 @@ def _camera_config(scenario):
 
 def resolve(scenario):
     """Checks every field once; raises ValueError naming the first bad one."""
-    scenario.ValidateServoSettings("arm_ibvs")
-    scenario.joint_limit.Validate("joint_limit")
-    check_fov_y_deg("fov_y_deg", scenario.fov_y_deg)
-    # time_step ≥ 0.1 ms: the plant costs ~0.1 wall s per simulated s at 2 ms and
-    # ~1 s at 0.1 ms (measured, 2 cores), so ~10 s at 0.01 ms, for what 1 ms
-    # already gives (arm_ibvs.yaml).
-    check_range("time_step", scenario.time_step, at_least=1e-4, at_most=scenario.period,
-                unit=" s", why="≤ the period")
-    # q̇ is held over a period: a step of length T toward a limit at most T/τ of
-    # the way there never crosses it only if T < τ. Beyond 10 s every joint moves
-    # at most (distance to its limit)/τ, a tenth of a rad/s: a frozen arm.
-    check_range("position_limit_time_constant", scenario.position_limit_time_constant,
-                above=scenario.period, at_most=10.0, unit=" s", why="> the period")
-    for name in ("kp", "kd"):  # AddArmStation's rule, checked before teaching.
-        gains = getattr(scenario.pd_gains, name, None)
-        gains = check_shape(f"pd_gains.{name}", [gains] if np.isscalar(gains) else gains,
-                            (None,))
-        if len(gains) not in (1, 6) or np.any(gains < 0):
-            raise ValueError(f"pd_gains.{name}: expected 1 or 6 values ≥ 0, got "
-                             f"{gains.tolist()}")
-    check_choice("dynamics", scenario.dynamics, ARM_DYNAMICS)
-    check_joint_law(scenario.joint_law, scenario.scheme, scenario.gain, scenario.law)
+    q = scenario.ValidateArmSettings("arm_ibvs")
     check_choice("desired_features", scenario.desired_features, DESIRED_FEATURE_SOURCES)
-    check_non_negative("damping", scenario.damping)
-    check_non_negative("singular_threshold", scenario.singular_threshold)
-    check_range("intrinsics_error", scenario.intrinsics_error, above=-0.5, below=0.5)
-    if len(scenario.image_size) != 2:
-        raise ValueError(f"image_size: expected [width, height], got {scenario.image_size!r}")
-    check_image_size("image_size", *scenario.image_size, sides=("[0]", "[1]"))
-    q = check_shape("q_initial", scenario.q_initial, (6,))
-    for i, (q_i, lower, upper) in enumerate(zip(q, VIPER850_POSITION_LOWER,
-                                                 VIPER850_POSITION_UPPER)):
-        if not lower <= q_i <= upper:
-            raise ValueError(
-                f"q_initial[{i}]: joint{i + 1} at {math.degrees(q_i):.4g}° is outside "
-                f"its range [{math.degrees(lower):.4g}°, {math.degrees(upper):.4g}°]")
     X_WO = check_transform("X_WO", scenario.X_WO)
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
     scenario.occlusion.Validate("occlusion", len(TARGET_POINTS_O))
+    scenario.camera_mount.Validate("camera_mount")
     if not isinstance(scenario.target, Fixed):
         check_arm_target_path("target", scenario.target, X_WO=X_WO, X_CdO=X_CdO,
                               duration=scenario.duration, q_initial=q,
@@ -259,13 +191,16 @@ def build(scenario, *, meshcat=None, taught=None):
         joint_law=scenario.joint_law, gain=scenario.gain, damping=scenario.damping,
         singular_threshold=scenario.singular_threshold,
         position_limit_time_constant=scenario.position_limit_time_constant,
-        near_limit_angle=math.radians(scenario.joint_limit.margin_deg))
+        near_limit_angle=math.radians(scenario.joint_limit.margin_deg),
+        camera_mount=(mount := _camera_mount(scenario, setup, station, taught)))
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=X_CO, X_WC=X_WC,
                       command_scale=mapper.GetOutputPort("command_scale"), extra={
                           **(target.extra if target else {}), "q": station.position,
                           "limited_joint": mapper.GetOutputPort("limited_joint"),
                           "velocity_command": mapper.GetOutputPort("velocity_command"),
+                          **({"joint_margins": mapper.GetOutputPort("joint_margins")}
+                             if mapper.HasOutputPort("joint_margins") else {}),
                           "manipulability": mapper.GetOutputPort("manipulability")})
     view = None
     if meshcat is not None:
@@ -281,12 +216,41 @@ def build(scenario, *, meshcat=None, taught=None):
     diagram.set_name(f"arm_ibvs_{scenario.scheme.name}_{scenario.dynamics}")
     interaction = getattr(scenario.scheme, "interaction", None)
     return BuiltLoop(
-        diagram=diagram, setup=dataclasses.replace(setup, taught=taught), goal=goal,
+        diagram=diagram, setup=dataclasses.replace(setup, taught=taught,
+                                                       camera_mount=mount), goal=goal,
         X_CdO=setup.X_CdO, camera=setup.camera,
         depth_limit=depth_limit(scenario, goal.Z_star, goal.Z_initial),
         title=f"arm_ibvs {scenario.scheme.name}"
               f" ({', '.join(filter(None, (interaction, scenario.dynamics)))})",
         view=view, joint_limit=scenario.joint_limit)
+
+
+def _camera_mount(scenario, setup, station, taught):
+    """(link6, X̂_NC, X_NC) for AddEyeInHandArm, or None for the exact mount."""
+    if scenario.camera_mount.is_exact:
+        return None
+    flange = station.plant.GetFrameByName("link6", station.arm)
+    context = station.plant.CreateDefaultContext()
+    X_NC = station.camera_frame.CalcPose(context, flange).GetAsMatrix4()
+    X_NC_hat = law_camera_mount(
+        "camera_mount", scenario.camera_mount, X_NC=X_NC, p_OP=TARGET_POINTS_O,
+        make_probe=lambda: RenderedProbe(camera_config=setup.camera_config,
+                                         camera=setup.camera,
+                                         q_initial=setup.q_initial, X_WO=setup.X_WO),
+        q_center=setup.q_initial if taught.q_desired is None else taught.q_desired,
+        lower=station.position_lower_limits, upper=station.position_upper_limits)
+    return flange, X_NC_hat, X_NC
+
+
+def _mount_error(camera_mount):
+    """How far the law's camera mount is from the true one, where it is not the
+    plant's own."""
+    if camera_mount is None:
+        return {}
+    _, X_NC_hat, X_NC = camera_mount
+    dp, dtheta = pose_error(X_NC_hat, X_NC)
+    return {"camera_mount_error_mm": 1e3 * float(dp),
+            "camera_mount_error_deg": math.degrees(float(dtheta))}
 
 
 def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
@@ -312,6 +276,7 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
         "final_pose_error_deg": math.degrees(float(dtheta)),
         "q_final": [float(v) for v in q_final],
         "q_desired": None if q_desired is None else [float(v) for v in q_desired],
+        **_mount_error(built.setup.camera_mount),
     }
     return RunResult(trace, summary)
 

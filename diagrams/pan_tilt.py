@@ -260,6 +260,8 @@ def build(scenario, *, meshcat=None):
                           "q": station.position,
                           "limited_joint": mapper.GetOutputPort("limited_joint"),
                           "velocity_command": mapper.GetOutputPort("velocity_command"),
+                          **({"joint_margins": mapper.GetOutputPort("joint_margins")}
+                             if mapper.HasOutputPort("joint_margins") else {}),
                           **target.extra})
     view = None
     if meshcat is not None:

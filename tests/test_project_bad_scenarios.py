@@ -24,13 +24,15 @@ from pydrake.common import pretty_class_name
 from pydrake.common.yaml import yaml_dump, yaml_load_data
 
 from drake_vs.cli import main
-from drake_vs.diagrams import arm_ibvs, free_camera, pan_tilt
+from drake_vs.diagrams import arm_eye_to_hand, arm_ibvs, free_camera, pan_tilt
 from drake_vs.loops import ServoSettings
 from fixtures_paths import DIAGRAMS, REPO
 
 BASES = {"free_camera": "free_camera_tutorial.yaml", "arm_ibvs": "arm_ibvs.yaml",
-         "pan_tilt": "pan_tilt_constant_velocity.yaml"}
-MODULES = {"free_camera": free_camera, "arm_ibvs": arm_ibvs, "pan_tilt": pan_tilt}
+         "pan_tilt": "pan_tilt_constant_velocity.yaml",
+         "arm_eye_to_hand": "arm_eye_to_hand.yaml"}
+MODULES = {"free_camera": free_camera, "arm_ibvs": arm_ibvs, "pan_tilt": pan_tilt,
+           "arm_eye_to_hand": arm_eye_to_hand}
 TUTORIAL = (DIAGRAMS / BASES["free_camera"]).read_text()
 ARM = (DIAGRAMS / BASES["arm_ibvs"]).read_text()
 SKIP = None  # A category that makes no sense for a field (the comment says why).
@@ -103,6 +105,19 @@ CASES = {
     "singular_threshold": ([0.1], NAN, -1.0),
     "position_limit_time_constant": ("slow", INF, 0.01),  # ≤ the period.
     "joint_limit": (1, SKIP, SKIP),  # A mapping: JointLimitStop's cases.
+    "camera_mount": (1, SKIP, SKIP),  # A mapping: Extrinsics' cases.
+    # arm_eye_to_hand.Scenario.
+    "X_WC": (3, SKIP, SKIP),  # A pose: Transform's cases.
+    "X_CM_desired": (3, SKIP, SKIP),
+    "X_CM_initial": (3, SKIP, SKIP),
+    "jacobian": (3, SKIP, "hand"),  # A string: nothing to be non-finite.
+    "extrinsics": (1, SKIP, SKIP),  # A mapping: Extrinsics' cases.
+    # Extrinsics.
+    "source": (3, SKIP, "guessed"),  # A string: nothing to be non-finite.
+    "error": (3, SKIP, SKIP),  # A pose: Transform's cases.
+    "calibration_poses": (2.5, INF, 2),
+    "calibration_spread_deg": ("wide", NAN, 90.0),
+    "seed": (1.5, INF, -1),
     # PdGains.
     "kp": (4000, [NAN], [-1.0]),  # A list of 1 or 6 values, each ≥ 0.
     "kd": ("stiff", [INF] * 6, [1.0, 2.0]),

@@ -16,7 +16,8 @@ MODULES_WITH_ALL = ["drake_vs.checks"] + [f"drake_vs.loops.{name}" for name in (
     "scheme_configs", "runner", "schemes", "law_configs", "target_configs",
     "scene_checks", "yaml_checks", "stall", "estimated_interaction", "laws",
     "scheme_wiring", "image_feature_schemes", "summary", "tracking",
-    "tracking_configs", "target_motion")]
+    "tracking_configs", "target_motion", "arm_settings", "calibration",
+    "extrinsic_configs", "probe", "robots")]
 _NAMEDTUPLE_API = {"_fields", "_replace", "_asdict", "_make"}
 SOURCES = sorted(p for folder in ("drake_vs", "diagrams", "benchmarks", "tests")
                  for p in (REPO / folder).rglob("*.py"))

@@ -9,6 +9,13 @@ from drake_vs.control.diagnostics import (
     servo_diagnostics,
     stability_margins,
 )
+from drake_vs.control.eye_to_hand import (
+    JointSpaceMargins,
+    base_referenced_jacobian,
+    eye_to_hand_feature_jacobian,
+    eye_to_hand_feature_jacobian_from_base,
+    joint_space_stability_margins,
+)
 from drake_vs.control.law import (
     DEFAULT_RCOND,
     AdaptiveGain,
@@ -46,6 +53,7 @@ __all__ = [
     "DEFAULT_RCOND",
     "FeatureTrajectory",
     "InteractionDiagnostics",
+    "JointSpaceMargins",
     "PROFILES",
     "PartitionedCommand",
     "ServoCommand",
@@ -53,8 +61,12 @@ __all__ = [
     "ServoDiagnosticsSample",
     "ServoStatus",
     "SwitchingState",
+    "base_referenced_jacobian",
     "condition_number",
+    "eye_to_hand_feature_jacobian",
+    "eye_to_hand_feature_jacobian_from_base",
     "interaction_diagnostics",
+    "joint_space_stability_margins",
     "longest_segment_pair",
     "motion_perceptibility",
     "lyapunov_functions",

@@ -23,6 +23,11 @@ from drake_vs.estimation.homography import (
     estimate_homography,
     normalize_homography,
 )
+from drake_vs.estimation.hand_eye import (
+    EyeToHandCalibration,
+    calibrate_eye_in_hand,
+    calibrate_eye_to_hand,
+)
 from drake_vs.estimation.pnp import PNP_METHODS, PnpResult, estimate_pose_pnp
 from drake_vs.estimation.status import EstimationStatus
 from drake_vs.estimation.stereo import StereoResult, triangulate_stereo
@@ -30,6 +35,7 @@ from drake_vs.estimation.stereo import StereoResult, triangulate_stereo
 __all__ = [
     "EssentialResult",
     "EstimationStatus",
+    "EyeToHandCalibration",
     "HomographyCandidate",
     "HomographyDecomposition",
     "HomographyResult",
@@ -37,6 +43,8 @@ __all__ = [
     "PnpResult",
     "StereoResult",
     "best_rotation",
+    "calibrate_eye_in_hand",
+    "calibrate_eye_to_hand",
     "decompose_homography",
     "estimate_essential",
     "estimate_homography",

@@ -15,7 +15,7 @@ from drake_vs.loops.compose import AddServoScheme, ExportLoopOutputs
 from drake_vs.loops.laws import add_servo_law
 from drake_vs.loops.outputs import OUTPUT_FILES, run_and_write
 from drake_vs.loops.ports import Goal, Measurements, SchemePorts
-from drake_vs.loops.robots import AddEyeInHandArm, AddFreeCamera
+from drake_vs.loops.robots import AddEyeInHandArm, AddEyeToHandArm, AddFreeCamera
 from drake_vs.loops.runner import (
     ServoRun,
     pixel_error_rms,
@@ -34,6 +34,7 @@ from drake_vs.loops.target_motion import AddTargetMotion, TargetMotionPorts
 __all__ = [
     "AddDiskCamera",
     "AddEyeInHandArm",
+    "AddEyeToHandArm",
     "AddFreeCamera",
     "AddPointSensor",
     "AddServoScheme",

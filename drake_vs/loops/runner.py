@@ -36,7 +36,8 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
 # gain solves), the robot's ``command_scale``
 # (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
 # (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, a
-# tracking law's ‖∂ê/∂t‖ and a moving target's pose (p_WO, θu_WO), and
+# tracking law's ‖∂ê/∂t‖ and a moving target's pose (p_WO, θu_WO), the direct
+# joint law's margins (34.39/34.40: λ_min of the symmetric part, min Re λ), and
 # the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
 # motion perceptibility, the positivity margins of (34.14) and (34.13), whether
 # those were computed (the true L_e known), and ‖L̂ − L_e‖_F / ‖L_e‖_F.
@@ -53,6 +54,7 @@ OPTIONAL_RECORDED = {
     "margins_valid": ["margins_valid"],
     "interaction_error": ["interaction_error"],
     "error_rate_norm": ["error_rate_norm"],
+    "joint_margins": ["joint_margin_sym", "joint_margin_eig"],
     "target_pose": ["X_WO_x", "X_WO_y", "X_WO_z", "X_WO_tux", "X_WO_tuy", "X_WO_tuz"],
 }
 # Of these, the ones computed from the measurements at t_k, read with them before

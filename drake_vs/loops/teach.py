@@ -7,15 +7,14 @@ import dataclasses
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import DiagramBuilder
 
 from drake_vs.estimation import EstimationStatus, estimate_pose_pnp
 from drake_vs.loops.ports import Goal
-from drake_vs.loops.sensors import AddDiskCamera
-from drake_vs.scenes.arm_station import AddArmStation
+from drake_vs.loops.probe import RenderedProbe
 from drake_vs.scenes.camera_ik import solve_camera_ik
 
-__all__ = ["DESIRED_FEATURE_SOURCES", "TaughtGoal", "teach_arm_goal"]
+__all__ = ["DESIRED_FEATURE_SOURCES", "TaughtGoal", "teach_arm_goal",
+           "teach_eye_to_hand_goal"]
 
 # Where s*, Z* come from: rendered and detected at the goal, or the model projected.
 DESIRED_FEATURE_SOURCES = ("taught", "model")
@@ -49,22 +48,9 @@ def teach_arm_goal(*, p_OP, X_WO, X_CdO, q_initial, camera_config, camera, sourc
         ValueError: if X_CO_desired is unreachable (taught) or the disks are not
             all seen (and ranged) at the desired or the initial configuration.
     """
-    builder = DiagramBuilder()
-    station = AddArmStation(builder, X_WO=X_WO, q_initial=q_initial)
-    _, detector, _ = AddDiskCamera(builder, config=camera_config, camera=camera,
-                                   plant=station.plant, scene_graph=station.scene_graph)
-    builder.ExportInput(station.velocity_command, "unused_velocity")
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    diagram.get_input_port(0).FixValue(context, np.zeros(len(q_initial)))
-    integrator = diagram.GetSubsystemByName("velocity_integrator")
-
-    def detect(q):
-        integrator.set_integral_value(integrator.GetMyMutableContextFromRoot(context), q)
-        detector_context = detector.GetMyContextFromRoot(context)
-        return {name: detector.GetOutputPort(name).Eval(detector_context).copy()
-                for name in ("features", "visibility", "depths")}
-
+    probe = RenderedProbe(camera_config=camera_config, camera=camera,
+                          q_initial=q_initial, X_WO=X_WO)
+    station, detect = probe.station, probe.detect
     try:
         q_desired = solve_camera_ik(station.plant, station.arm, station.camera_frame,
                                     station.plate_frame, X_CdO, q_initial)
@@ -91,4 +77,33 @@ def teach_arm_goal(*, p_OP, X_WO, X_CdO, q_initial, camera_config, camera, sourc
     goal = Goal(p_OP=np.asarray(p_OP, dtype=float), s_star=s_star, Z_star=Z_star,
                 X_CdO=X_CdO_goal, s_initial=at_initial["features"],
                 Z_initial=at_initial["depths"])
+    return TaughtGoal(goal=goal, q_desired=q_desired)
+
+
+def teach_eye_to_hand_goal(probe, *, p_MP, q_desired, q_initial, X_CM_desired,
+                           X_CM_initial, source):
+    """Teaches a fixed camera's goal (34.7): with the arm at ``q_desired`` (the
+    markers at ``X_CM_desired`` in the camera), render and detect the markers
+    ``p_MP`` (source "taught"), or project them ("model"); the start's image at
+    ``q_initial`` (the markers at ``X_CM_initial``). ``probe``: the eye-to-hand
+    scene's RenderedProbe. Raises ValueError naming ``X_CM_desired`` or
+    ``X_CM_initial`` if the camera does not see (and range) every marker there."""
+    images = {}
+    for field, q in (("X_CM_desired", q_desired), ("X_CM_initial", q_initial)):
+        images[field] = probe.detect(q)
+        if not (np.all(images[field]["visibility"] == 1)
+                and np.all(images[field]["depths"] > 0)):
+            raise ValueError(f"{field}: the camera does not see (and range) every "
+                             f"marker there: visibility {images[field]['visibility']}")
+    if source == "model":
+        model = Goal.FromModel(p_MP, X_CM_desired, X_CM_initial)
+        s_star, Z_star, X_CdM = model.s_star, model.Z_star, X_CM_desired
+    else:
+        s_star, Z_star = images["X_CM_desired"]["features"], images["X_CM_desired"]["depths"]
+        pnp = estimate_pose_pnp(p_MP, s_star.reshape(-1, 2))
+        X_CdM = (RigidTransform(pnp.X_CO) if pnp.status == EstimationStatus.OK
+                 else X_CM_desired)
+    goal = Goal(p_OP=np.asarray(p_MP, dtype=float), s_star=s_star, Z_star=Z_star,
+                X_CdO=X_CdM, s_initial=images["X_CM_initial"]["features"],
+                Z_initial=images["X_CM_initial"]["depths"])
     return TaughtGoal(goal=goal, q_desired=q_desired)

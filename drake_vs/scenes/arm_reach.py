@@ -16,8 +16,11 @@ The IK is ``solve_camera_ik``'s Gauss–Newton on the world-frame pose error
 the position limits; a joint at its limit stays there), with one plant context
 for the whole path, and it returns the residual error where ``solve_camera_ik``
 raises: the residual is what says how far out of reach a pose is.
+``reach_frame_pose`` offers that bounded solve for one pose of any frame that
+moves with the arm (a camera, the tool markers of eye-to-hand servoing).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,7 +34,8 @@ from drake_vs.scenes.arm_station import POSITION_LIMIT_MARGIN
 from drake_vs.spatial import theta_u_from_rotation
 from drake_vs.systems import TargetTrajectorySource
 
-__all__ = ["check_arm_target_path", "check_camera_path_reachable"]
+__all__ = ["FramePoseReach", "check_arm_target_path", "check_camera_path_reachable",
+           "reach_frame_pose"]
 
 # The Gauss–Newton loop stops below this error (rad, m) or when its step stalls.
 _CONVERGED = 1e-10
@@ -115,6 +119,62 @@ def check_camera_path_reachable(field, *, plant, model_instance, camera_frame,
             reach.CheckSpeed(field, path[i - 1], q, times[i - 1], t)
         path[i] = q
     return path
+
+
+@dataclasses.dataclass(frozen=True)
+class FramePoseReach:
+    """What ``reach_frame_pose`` reached.
+
+    Attributes:
+        q: (nq,) the joint positions at the end, within the limits [rad].
+        rotation_error: ‖θu‖ of the frame's rotation error there [rad].
+        position_error: ‖Δp‖ of its position error there [m].
+        joints_at_limits: one text per joint at a limit ("joint5 at 120° (range
+            [...])"), empty if none.
+    """
+
+    q: np.ndarray
+    rotation_error: float
+    position_error: float
+    joints_at_limits: tuple
+
+
+def reach_frame_pose(plant, model_instance, frame, X_WF_goal, q_start, *,
+                     position_lower_limits=None, position_upper_limits=None,
+                     iterations=50):
+    """The bounded Gauss–Newton of ``check_camera_path_reachable`` (module
+    docstring) for one pose: moves ``frame`` toward ``X_WF_goal`` from ``q_start``
+    (clipped into the limits), each step projected onto the position limits, and
+    returns where it got, with the residual error (it does not raise for an
+    unreachable pose: the caller judges the residual).
+
+    Args:
+        plant: a finalized MultibodyPlant with the arm.
+        model_instance: the arm's instance (nq = nv).
+        frame: a frame of ``plant`` that moves with the arm.
+        X_WF_goal: RigidTransform, the frame's desired pose in the world.
+        q_start: (nq,) the start [rad].
+        position_lower_limits, position_upper_limits: (nq,) the joint range [rad]
+            (default: the plant's).
+        iterations: the most Gauss–Newton steps.
+
+    Returns:
+        FramePoseReach.
+
+    Raises:
+        ValueError: bad arguments (naming the argument).
+    """
+    reach = _ArmReach(plant, model_instance, frame, position_lower_limits,
+                      position_upper_limits, None)
+    if not isinstance(X_WF_goal, RigidTransform):
+        raise ValueError(f"X_WF_goal: must be a RigidTransform, got {X_WF_goal!r}")
+    if not isinstance(iterations, int) or iterations < 1:
+        raise ValueError(f"iterations: must be an integer ≥ 1, got {iterations!r}")
+    q = np.clip(check_shape("q_start", q_start, (reach.nq,)), reach.lower, reach.upper)
+    q, rotation_error, position_error = reach.Solve(X_WF_goal, q, iterations)
+    return FramePoseReach(q=q, rotation_error=rotation_error,
+                          position_error=position_error,
+                          joints_at_limits=tuple(reach.JointsAtLimits(q)))
 
 
 class _ArmReach:

@@ -32,6 +32,12 @@ either plant (``plate_frame`` is None) and the caller poses one on the rendering
 SceneGraph from a pose port, ``drake_vs.scenes.moving_target.AddMovingTarget(
 builder, scene_graph=station.scene_graph, X_WO=...)``. Only the camera sees it;
 the dynamic plant's contact does not.
+
+Tool markers (``tool_markers=True``, eye-to-hand): the marker plate of
+``drake_vs.scenes.tool_markers`` is welded to ``link6`` in the rendering plant
+only, so a fixed camera sees it ride on the flange (``marker_frame`` is its frame
+M). The dynamic plant does not have it: its mass model (0.15 kg at the flange)
+and its contact are ignored there.
 """
 
 import dataclasses
@@ -53,6 +59,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from drake_vs.checks import check_choice, check_positive, check_shape
 from drake_vs.models import ConfigureParser
 from drake_vs.scenes.arm import AddFloor, AddTarget, AddViper850
+from drake_vs.scenes.tool_markers import AddToolMarkers
 
 ARM_DYNAMICS = ("kinematic", "dynamic")
 
@@ -93,6 +100,8 @@ class ArmStation:
             must respect: the plant's, ``POSITION_LIMIT_MARGIN`` inside.
         dynamic_plant: the discrete MultibodyPlant in the builder (dynamic), with
             its own contact-only SceneGraph; None when kinematic.
+        marker_frame: the tool markers' frame M (``markers``, of ``plant``) with
+            ``tool_markers=True``, else None (see the module).
     """
 
     plant: MultibodyPlant
@@ -106,6 +115,7 @@ class ArmStation:
     position_lower_limits: np.ndarray
     position_upper_limits: np.ndarray
     dynamic_plant: MultibodyPlant | None = None
+    marker_frame: object = None
 
 
 def _per_joint(name, values, n):
@@ -119,7 +129,8 @@ def _per_joint(name, values, n):
 
 
 def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
-                  time_step=1e-3, pd_gains=None, moving_target=False):
+                  time_step=1e-3, pd_gains=None, moving_target=False,
+                  tool_markers=False):
     """Adds the Viper 850, the floor and the target plate at X_WO, and their motion
     from a q̇ command, to ``builder``.
 
@@ -133,6 +144,8 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         pd_gains: PdGains (dynamic only; default PdGains()).
         moving_target: True to add no plate (the caller adds ``AddMovingTarget``
             on ``station.scene_graph``; module docstring).
+        tool_markers: True to weld the tool markers to ``link6`` in the
+            rendering plant (not the dynamic one; module docstring).
 
     Returns:
         ArmStation.
@@ -140,7 +153,7 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
     Raises:
         ValueError: an unknown ``dynamics``, a q_initial not of 6 finite values,
             a non-positive time_step, bad gains, a ``moving_target`` not a
-            bool or with an X_WO other than None.
+            bool or with an X_WO other than None, a ``tool_markers`` not a bool.
     """
     dynamic = check_choice("dynamics", dynamics, ARM_DYNAMICS) == "dynamic"
     q_initial = check_shape("q_initial", q_initial, (6,))
@@ -150,6 +163,8 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         raise ValueError("X_WO: must be None with moving_target=True (the plate's pose "
                          "then comes from AddMovingTarget's X_WO port)")
     add_plate = not moving_target
+    if not isinstance(tool_markers, bool):
+        raise ValueError(f"tool_markers: must be True or False, got {tool_markers!r}")
     if dynamic:
         time_step = check_positive("time_step", time_step)
         gains = pd_gains or PdGains()
@@ -158,7 +173,8 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
 
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(RenderEngineVtkParams()))
-    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO, add_plate)
+    plant, arm = _add_work_cell(MultibodyPlant(0.0), scene_graph, X_WO, add_plate,
+                                tool_markers)
     plant.Finalize()
     plant.SetDefaultPositions(arm, q_initial)
     # The rendered model follows q; the plant is not in the diagram: the systems
@@ -204,18 +220,22 @@ def AddArmStation(builder, *, X_WO, q_initial, dynamics="kinematic",
         plate_frame=plant.GetFrameByName("plate") if add_plate else None,
         velocity_command=command.get_input_port(), position=position,
         desired_position=desired_position, position_lower_limits=q_lower,
-        position_upper_limits=q_upper, dynamic_plant=dynamic_plant)
+        position_upper_limits=q_upper, dynamic_plant=dynamic_plant,
+        marker_frame=plant.GetFrameByName("markers") if tool_markers else None)
 
 
-def _add_work_cell(plant, scene_graph, X_WO, add_plate):
-    """The arm, the floor and (if ``add_plate``) the plate in ``plant``, registered
-    with ``scene_graph``; returns (plant, the arm's model instance)."""
+def _add_work_cell(plant, scene_graph, X_WO, add_plate, tool_markers=False):
+    """The arm, the floor, (if ``add_plate``) the plate and (if ``tool_markers``)
+    the tool markers in ``plant``, registered with ``scene_graph``; returns (plant,
+    the arm's model instance)."""
     plant.RegisterAsSourceForSceneGraph(scene_graph)
     parser = ConfigureParser(Parser(plant))
     arm = AddViper850(plant, parser)
     AddFloor(plant, parser)
     if add_plate:
         AddTarget(plant, parser, X_WO=X_WO)
+    if tool_markers:
+        AddToolMarkers(plant, parser, arm=arm)
     return plant, arm
 
 

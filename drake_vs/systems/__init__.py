@@ -2,6 +2,7 @@
 or a small Diagram whose LeafSystem computes its vector outputs in one packed output
 that a (C++) Demultiplexer splits into the named ports."""
 
+from drake_vs.systems.camera_jacobian import CameraJacobian, EyeInHand, EyeToHand
 from drake_vs.systems.camera_path_visualizer import CameraPathVisualizer
 from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
 from drake_vs.systems.feature_detector import FeatureDetector
@@ -29,8 +30,11 @@ from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepth
 from drake_vs.systems.visual_servo_controller import VisualServoController
 
 __all__ = [
+    "CameraJacobian",
     "CameraPathVisualizer",
     "EssentialEstimator",
+    "EyeInHand",
+    "EyeToHand",
     "FeatureDetector",
     "FeatureNoise",
     "FeatureTrajectorySource",

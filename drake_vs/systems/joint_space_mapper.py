@@ -26,11 +26,15 @@ class JointSpaceMapper(Diagram):
         - error_time_derivative (mode="direct", optional)
         - law_status (mode="direct", optional)
         - position
+        - X_CN (EyeToHand placement without X_C0)
+        - true_interaction_matrix (with true_placement)
+        - true_X_CN (with an EyeToHand true_placement without X_C0)
         output_ports:
         - velocity_command
         - manipulability
         - command_scale
         - limited_joint
+        - joint_margins (with true_placement)
 
     ``position`` is the measured q of ``model_instance`` (its nq positions, in the
     plant's order for that instance, as ``plant.get_state_output_port(instance)``
@@ -47,7 +51,10 @@ class JointSpaceMapper(Diagram):
     the library's (v, ω) order (Drake puts ω first): J_vw such that
     v_c = J_vw q̇. Being the camera frame's own Jacobian it already contains the
     twist transform ᶜX_N of (34.35): J_vw = ᶜX_N ᴺJ(q) for the end-effector frame
-    N that carries the camera, so no hand–eye matrix is needed here.
+    N that carries the camera, so no hand–eye matrix is needed here. Another
+    ``placement`` replaces J_vw by its G(q) (v_c = G q̇, ``CameraJacobian``): a
+    calibrated mount, or a fixed camera watching the tool (34.36, 34.37), where
+    the features move as the camera moving the other way would.
 
     mode="twist": q̇ = J⁺_μ v_c + (I − J⁺J)(−k ∇h), with v_c = (v, ω) in the camera
     frame on ``camera_twist``.
@@ -116,6 +123,16 @@ class JointSpaceMapper(Diagram):
         num_features: k, the error size (mode="direct" only).
         gain: λ > 0 (mode="direct" only); a numeric parameter of the context
             (``set_gain``).
+        placement: where the camera is, as the law knows it
+            (``drake_vs.systems.camera_jacobian``): EyeInHand() (the default: the
+            plant's ``camera_frame``), EyeInHand(X_NC) (a mount on the tool frame,
+            then ``camera_frame`` is the tool frame), EyeToHand(X_C0) or
+            EyeToHand() (a fixed camera; ``camera_frame`` is the tool frame that
+            carries the features, ᶜX_N on ``X_CN``).
+        true_placement: the true placement (mode="direct"): then
+            ``joint_margins`` are the positivity margins of the law (34.39,
+            34.40) against J_s = L_e G_true, L_e on ``true_interaction_matrix``
+            (k×6) and the tool's true pose on ``true_X_CN`` where it needs one.
     """
 
     def __init__(self, *, plant, camera_frame, model_instance, damping=0.0,
@@ -124,7 +141,7 @@ class JointSpaceMapper(Diagram):
                  joint_limit_gain=0.0, position_limit_time_constant=0.1,
                  position_lower_limits=None, position_upper_limits=None,
                  near_limit_angle=np.radians(1.0), mode="twist", num_features=None,
-                 gain=None):
+                 gain=None, placement=None, true_placement=None):
         super().__init__()
         builder = DiagramBuilder()
         law = builder.AddNamedSystem("joint_velocity", JointVelocity(
@@ -137,7 +154,7 @@ class JointSpaceMapper(Diagram):
             position_lower_limits=position_lower_limits,
             position_upper_limits=position_upper_limits,
             near_limit_angle=near_limit_angle, mode=mode, num_features=num_features,
-            gain=gain))
+            gain=gain, placement=placement, true_placement=true_placement))
         for i in range(law.num_input_ports()):
             name = law.get_input_port(i).get_name()
             builder.ExportInput(law.get_input_port(i), name)

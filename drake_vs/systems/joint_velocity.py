@@ -3,7 +3,6 @@ L̂), velocity_command, manipulability, command_scale and limited_joint packed i
 one output (see JointSpaceMapper for what each means)."""
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
 from drake_vs.checks import (
@@ -22,9 +21,10 @@ from drake_vs.control.joint_limits import (
     blocked_joints,
     position_limited_velocity_bounds,
 )
+from drake_vs.control.eye_to_hand import joint_space_stability_margins
 from drake_vs.control.status import ServoStatus
-from drake_vs.spatial import reorder_twist
-from drake_vs.systems._ports import PackedLayout
+from drake_vs.systems._ports import PackedLayout, rigid_transform_value
+from drake_vs.systems.camera_jacobian import CameraJacobian, EyeInHand
 
 __all__ = ["JointVelocity"]
 
@@ -40,7 +40,7 @@ class JointVelocity(LeafSystem):
                  singular_threshold, rcond, velocity_lower_limits,
                  velocity_upper_limits, joint_limit_gain, position_limit_time_constant,
                  position_lower_limits, position_upper_limits, near_limit_angle,
-                 mode, num_features, gain):
+                 mode, num_features, gain, placement=None, true_placement=None):
         super().__init__()
         if not plant.is_finalized():
             raise ValueError("JointSpaceMapper needs a finalized MultibodyPlant")
@@ -54,10 +54,12 @@ class JointVelocity(LeafSystem):
             else check_positive("position_limit_time_constant",
                                 position_limit_time_constant))
         self._plant = plant
-        self._frame = camera_frame
         self._instance = model_instance
-        self._plant_context = plant.CreateDefaultContext()
         self._rcond = float(rcond)
+        self._jacobian = CameraJacobian(plant, model_instance, camera_frame,
+                                        EyeInHand() if placement is None else placement)
+        self._true_jacobian = (None if true_placement is None else CameraJacobian(
+            plant, model_instance, camera_frame, true_placement))
 
         nq = plant.num_positions(model_instance)
         nv = plant.num_velocities(model_instance)
@@ -120,8 +122,24 @@ class JointVelocity(LeafSystem):
                                   NumericParameterIndex(self._gain_index))}
         self._q_port = self.DeclareVectorInputPort("position", nq)
         prerequisites.add(self._q_port.ticket())
-        self.layout = PackedLayout([("velocity_command", nv), ("manipulability", 1),
-                                    ("command_scale", 1), ("limited_joint", 1)])
+        parts = [("velocity_command", nv), ("manipulability", 1), ("command_scale", 1),
+                 ("limited_joint", 1)]
+        if self._jacobian.needs_tool_pose:
+            self._X_CN_port = self.DeclareAbstractInputPort("X_CN", rigid_transform_value())
+            prerequisites.add(self._X_CN_port.ticket())
+        if self._true_jacobian is not None:
+            if mode != "direct":
+                raise ValueError("true_placement: the joint-space margins are those of "
+                                 "mode='direct'")
+            self._true_L_port = self.DeclareVectorInputPort("true_interaction_matrix",
+                                                            6 * self._k)
+            prerequisites.add(self._true_L_port.ticket())
+            if self._true_jacobian.needs_tool_pose:
+                self._true_X_CN_port = self.DeclareAbstractInputPort(
+                    "true_X_CN", rigid_transform_value())
+                prerequisites.add(self._true_X_CN_port.ticket())
+            parts.append(("joint_margins", 2))
+        self.layout = PackedLayout(parts)
         self.DeclareVectorOutputPort("command", self.layout.size, self._Calc,
                                      prerequisites_of_calc=prerequisites)
 
@@ -136,29 +154,31 @@ class JointVelocity(LeafSystem):
         gain = check_positive("gain", gain)
         context.get_mutable_numeric_parameter(self._gain_index).SetAtIndex(0, gain)
 
-    def CalcCameraJacobian(self, q):
-        """Returns J_vw (6×nv): v_c = J_vw q̇, rows (v, ω), in the camera frame.
+    def CalcCameraJacobian(self, q, X_CN=None):
+        """Returns G (6×nv): v_c = G q̇, the camera's twist relative to what it
+        sees, rows (v, ω), in the camera frame, for this mapper's placement
+        (``CameraJacobian``; the camera frame's own Jacobian by default).
 
         Args:
-            q: (nq,) positions of the model instance (written into the private
-                plant context).
+            q: (nq,) positions of the model instance.
+            X_CN: the tool's pose in the camera (4×4), for an EyeToHand placement
+                without a constant extrinsic.
         """
-        plant = self._plant
-        plant.SetPositions(self._plant_context, self._instance, np.asarray(q, float))
-        J_WC_C = plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._frame, np.zeros(3),
-            plant.world_frame(), self._frame)
-        return reorder_twist(J_WC_C[:, self._v_indices], axis=-2)
+        return self._jacobian.Calc(q, X_CN)
+
+    def _tool_pose(self, port, context):
+        return port.Eval(context).GetAsMatrix4()
 
     def _Calc(self, context, output):
         q = self._q_port.Eval(context)
         nv = self._nv
-        if not np.all(np.isfinite(q)):
-            self.layout.write(output, velocity_command=np.zeros(nv),
-                              manipulability=(0.0,), command_scale=(0.0,),
-                              limited_joint=(0.0,))
+        J = (self._jacobian.Calc(q, self._tool_pose(self._X_CN_port, context)
+                                 if self._jacobian.needs_tool_pose else None)
+             if np.all(np.isfinite(q)) else None)
+        if J is None or not np.all(np.isfinite(J)):  # Or the tool's pose not estimated.
+            self._WriteNothing(output)
             return
-        J = self.CalcCameraJacobian(q)
+        margins = None
         secondary = (joint_limit_avoidance_gradient(q, self._q_lower, self._q_upper)
                      if self._joint_limit_gain > 0.0 else None)
         options = dict(damping=self._damping, singular_threshold=self._singular_threshold,
@@ -187,14 +207,42 @@ class JointVelocity(LeafSystem):
                 L @ J, self._error_port.Eval(context), gain, error_time_derivative=de_dt,
                 **options).joint_velocity
             sigma = np.linalg.svd(J, compute_uv=False)  # J is finite here.
+            if self._true_jacobian is not None:
+                margins = self._margins(context, q, L @ J)
         lower, upper = self._v_lower, self._v_upper
         if self._limit_tau is not None:
             lower, upper = position_limited_velocity_bounds(
                 q, self._q_lower, self._q_upper, lower, upper, self._limit_tau)
         qdot, scale = scale_to_velocity_limits(requested, lower, upper)
-        self.layout.write(output, velocity_command=qdot,
-                          manipulability=(float(sigma[-1]),), command_scale=(scale,),
-                          limited_joint=(self._limited_joint(q, requested, lower, upper),))
+        parts = dict(velocity_command=qdot, manipulability=(float(sigma[-1]),),
+                     command_scale=(scale,),
+                     limited_joint=(self._limited_joint(q, requested, lower, upper),))
+        if self._true_jacobian is not None:
+            parts["joint_margins"] = (np.full(2, np.nan) if margins is None
+                                      else margins)
+        self.layout.write(output, **parts)
+
+    def _WriteNothing(self, output):
+        """q̇ = 0, manipulability 0, nothing executed (a non-finite input)."""
+        parts = dict(velocity_command=np.zeros(self._nv), manipulability=(0.0,),
+                     command_scale=(0.0,), limited_joint=(0.0,))
+        if self._true_jacobian is not None:
+            parts["joint_margins"] = np.full(2, np.nan)
+        self.layout.write(output, **parts)
+
+    def _margins(self, context, q, J_s_hat):
+        """(34.39/34.40) of the law's Ĵ_s against the true J_s = L_e G_true:
+        λ_min of the symmetric part and min Re λ of Ĵ_s⁺ J_s (n×n) for k ≥ n; of
+        J_s Ĵ_s⁺ (k×k) for k < n, where Ĵ_s⁺ J_s has n − k zero eigenvalues
+        whatever the estimate (computed from the transposes, which have the same
+        eigenvalues and symmetric part)."""
+        L_e = self._true_L_port.Eval(context).reshape(self._k, 6)
+        G = self._true_jacobian.Calc(q, self._tool_pose(self._true_X_CN_port, context)
+                                     if self._true_jacobian.needs_tool_pose else None)
+        J_s = L_e @ G
+        if self._k < self._nv:
+            return np.array(joint_space_stability_margins(J_s_hat.T, J_s.T))
+        return np.array(joint_space_stability_margins(J_s_hat, J_s))
 
     def _limited_joint(self, q, requested, lower, upper):
         if self._limit_tau is None:
