@@ -31,6 +31,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_tracking.py
 	$(PY) benchmarks/bench_pan_tilt.py
 	$(PY) benchmarks/bench_joint_laws.py
+	$(PY) benchmarks/bench_quadrotor.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -9,4 +9,6 @@ DIAGRAMS = {
     "arm_ibvs": "drake_vs.diagrams.arm_ibvs",
     "arm_eye_to_hand": "drake_vs.diagrams.arm_eye_to_hand",
     "pan_tilt": "drake_vs.diagrams.pan_tilt",
+    "wheeled_base": "drake_vs.diagrams.wheeled_base",
+    "quadrotor": "drake_vs.diagrams.quadrotor_ibvs",
 }

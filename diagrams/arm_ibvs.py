@@ -48,8 +48,8 @@ from drake_vs.loops.target_motion import AddTargetMotion, AddTrueTargetPose, fin
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
 from drake_vs.scenes.arm import TARGET_POINTS_O
 from drake_vs.scenes.arm_reach import check_arm_target_path
-from drake_vs.scenes.arm_station import RENDERER_NAME, AddArmStation
-from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
+from drake_vs.scenes.arm_station import AddArmStation
+from drake_vs.scenes.rgbd_camera import CameraModelFromConfig, frame_camera_config
 from drake_vs.spatial import pose_error
 from drake_vs.systems import CameraPathVisualizer
 
@@ -104,12 +104,9 @@ class Setup:
 
 
 def _camera_config(scenario):
-    width, height = scenario.image_size
-    return CameraConfig(name="wrist", width=width, height=height,
-                        focal=CameraConfig.FovDegrees(y=scenario.fov_y_deg),
-                        depth=True, z_near=0.05, z_far=3.0,
-                        renderer_name=RENDERER_NAME, renderer_class="RenderEngineVtk",
-                        X_PB=Transform(base_frame="viper850::camera_optical"))
+    return frame_camera_config(name="wrist", image_size=scenario.image_size,
+                               fov_y_deg=scenario.fov_y_deg,
+                               base_frame="viper850::camera_optical", z_far=3.0)
 
 
 def resolve(scenario):
@@ -186,13 +183,14 @@ def build(scenario, *, meshcat=None, taught=None):
     if scenario.joint_law == "estimated":
         # Its L̂ is Ĵ_s (k × joints): the image's L_e does not compare with it.
         scheme.true_interaction_matrix = None
+    mount = _camera_mount(scenario, setup, station, taught)
     mapper = AddEyeInHandArm(
         builder, station=station, period=scenario.period, scheme=scheme, law=law,
         joint_law=scenario.joint_law, gain=scenario.gain, damping=scenario.damping,
         singular_threshold=scenario.singular_threshold,
         position_limit_time_constant=scenario.position_limit_time_constant,
         near_limit_angle=math.radians(scenario.joint_limit.margin_deg),
-        camera_mount=(mount := _camera_mount(scenario, setup, station, taught)))
+        camera_mount=mount)
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=X_CO, X_WC=X_WC,
                       command_scale=mapper.GetOutputPort("command_scale"), extra={

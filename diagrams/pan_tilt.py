@@ -58,11 +58,11 @@ from drake_vs.loops.scheme_configs import Centroid, SchemeConfig
 from drake_vs.loops.stall import JointLimitStop
 from drake_vs.loops.target_motion import AddTargetMotion, AddTrueTargetPose
 from drake_vs.scenes.arm import TARGET_POINTS_O
-from drake_vs.scenes.arm_station import POSITION_LIMIT_MARGIN, RENDERER_NAME
+from drake_vs.scenes.arm_station import POSITION_LIMIT_MARGIN
 from drake_vs.scenes.pan_tilt import (PAN_TILT_POSITION_LOWER, PAN_TILT_POSITION_UPPER,
                                      AddPanTilt)
 from drake_vs.scenes.pan_tilt_station import PAN_TILT_DEFAULT_X_WB, AddPanTiltStation
-from drake_vs.scenes.rgbd_camera import CameraModelFromConfig
+from drake_vs.scenes.rgbd_camera import CameraModelFromConfig, frame_camera_config
 from drake_vs.systems import (CameraPathVisualizer, FeaturesFromVectors,
                               FramePoseFromPositions)
 
@@ -128,12 +128,9 @@ class Setup:
 
 
 def _camera_config(scenario):
-    width, height = scenario.image_size
-    return CameraConfig(name="head", width=width, height=height,
-                        focal=CameraConfig.FovDegrees(y=scenario.fov_y_deg),
-                        depth=True, z_near=0.05, z_far=6.0,
-                        renderer_name=RENDERER_NAME, renderer_class="RenderEngineVtk",
-                        X_PB=Transform(base_frame="pan_tilt::camera_optical"))
+    return frame_camera_config(name="head", image_size=scenario.image_size,
+                               fov_y_deg=scenario.fov_y_deg,
+                               base_frame="pan_tilt::camera_optical", z_far=6.0)
 
 
 def _camera_pose(q):

@@ -151,3 +151,24 @@ def test_a_run_summary_has_every_field(tutorial, tmp_path):
     assert summary["steps"] == len(trace)
     assert summary["final_error"] == trace["e_norm"][-1]
     assert summary["min_depth"] == trace[["Z0", "Z1", "Z2", "Z3"]].min()
+
+
+def test_a_ground_robots_trace_gets_the_base_path_panel(tmp_path):
+    import matplotlib.image
+
+    from drake_vs.reporting.plots import plot_servo_run
+
+    columns = ["t", "vx", "vy", "vz", "wx", "wy", "wz", "u0", "v0"] + [
+        f"X_CO_{c}" for c in ("x", "y", "z", "tux", "tuy", "tuz")]
+    t = np.linspace(0.0, 3.0, 31)
+    rows = np.zeros((t.size, len(columns)))
+    rows[:, 0], rows[:, columns.index("X_CO_z")] = t, 0.5 + 0.1 * t
+    widths = {}
+    for base in (False, True):
+        names = columns + (["base_x", "base_y", "base_theta"] if base else [])
+        data = np.column_stack([rows] + ([t, np.sin(t), 0.3 * t] if base else []))
+        path = tmp_path / f"plots_{base}.png"
+        plot_servo_run(Trace.FromArray(names, data), desired_pixels=[[160.0, 120.0]],
+                       image_size=(320, 240), X_CdO=np.eye(4), path=path)
+        widths[base] = matplotlib.image.imread(path).shape[1]
+    assert widths[False] == 1600 and widths[True] == 2100  # 16 in, 21 in at 100 dpi.

@@ -24,15 +24,24 @@ from pydrake.common import pretty_class_name
 from pydrake.common.yaml import yaml_dump, yaml_load_data
 
 from drake_vs.cli import main
-from drake_vs.diagrams import arm_eye_to_hand, arm_ibvs, free_camera, pan_tilt
+from drake_vs.diagrams import (
+    arm_eye_to_hand,
+    arm_ibvs,
+    free_camera,
+    pan_tilt,
+    quadrotor_ibvs,
+    wheeled_base,
+)
 from drake_vs.loops import ServoSettings
 from fixtures_paths import DIAGRAMS, REPO
 
 BASES = {"free_camera": "free_camera_tutorial.yaml", "arm_ibvs": "arm_ibvs.yaml",
          "pan_tilt": "pan_tilt_constant_velocity.yaml",
-         "arm_eye_to_hand": "arm_eye_to_hand.yaml"}
+         "arm_eye_to_hand": "arm_eye_to_hand.yaml", "quadrotor": "quadrotor_ibvs.yaml",
+         "wheeled_base": "wheeled_base_polar.yaml"}
 MODULES = {"free_camera": free_camera, "arm_ibvs": arm_ibvs, "pan_tilt": pan_tilt,
-           "arm_eye_to_hand": arm_eye_to_hand}
+           "arm_eye_to_hand": arm_eye_to_hand, "quadrotor": quadrotor_ibvs,
+           "wheeled_base": wheeled_base}
 TUTORIAL = (DIAGRAMS / BASES["free_camera"]).read_text()
 ARM = (DIAGRAMS / BASES["arm_ibvs"]).read_text()
 SKIP = None  # A category that makes no sense for a field (the comment says why).
@@ -112,6 +121,38 @@ CASES = {
     "X_CM_initial": (3, SKIP, SKIP),
     "jacobian": (3, SKIP, "hand"),  # A string: nothing to be non-finite.
     "extrinsics": (1, SKIP, SKIP),  # A mapping: Extrinsics' cases.
+    # quadrotor_ibvs.Scenario and its QuadrotorParams.
+    "params": (1, SKIP, SKIP),  # A mapping: QuadrotorParams' cases.
+    "camera_tilt_deg": ("forward", NAN, 60.0),
+    "hover_height": ("high", INF, 0.1),
+    "yaw_deg": ("north", NAN, 270.0),
+    "X_WB_initial": (3, SKIP, SKIP),  # A pose: Transform's cases.
+    "derotation": ("yes please", SKIP, SKIP),  # A bool.
+    "imu_noise_deg": ("some", INF, -1.0),
+    "imu_bias_deg": (1.0, [NAN, 0.0, 0.0], [20.0, 0.0, 0.0]),
+    "imu_seed": (1.5, INF, -1),
+    "wind_force": ("gusty", [INF, 0.0, 0.0], SKIP),  # Any finite force.
+    "mass": ("heavy", NAN, 0.0),
+    "arm_length": ("long", INF, -0.1),
+    "inertia": (0.001, [NAN, 0.0025, 0.0035], [0.0015, -0.0025, 0.0035]),
+    "max_thrust": ("strong", NAN, 1.0),  # Below hover.
+    "kF": ("one", INF, 0.0),
+    "kM": ([0.02], NAN, SKIP),  # Any sign: the rotors' spin direction.
+    "motor_time_constant": ("slow", INF, -0.01),
+    # wheeled_base.Scenario.
+    "base_law": (3, SKIP, "holonomic"),  # A string: nothing to be non-finite.
+    "stop_heading_deg": ("small", NAN, -1.0),
+    "polar_gains": ("fast", [NAN, 3.0, -1.0], [1.0, 3.0, 1.0]),  # k_β ≥ 0.
+    "pan_gain": ("some", INF, -1.0),
+    "park_radius": ("near", NAN, 0.01),  # ≥ stop_error.
+    "initial_camera": ("there", [NAN, 0.0, 0.0], [-1.5, 0.0, 60.0]),
+    "goal_distance": ("close", INF, 0.1),
+    "wheel_radius": ("small", NAN, 0.0),
+    "axle_width": ("wide", INF, -0.4),
+    "pan_offset": ("off", NAN, SKIP),  # Any finite offset with the polar law.
+    "mast_height": ("tall", INF, 0.2),
+    "max_wheel_speed": ("fast", NAN, 0.0),
+    "max_pan_rate": ("fast", NAN, 0.0),
     # Extrinsics.
     "source": (3, SKIP, "guessed"),  # A string: nothing to be non-finite.
     "error": (3, SKIP, SKIP),  # A pose: Transform's cases.
@@ -421,7 +462,18 @@ SPECIFIC = {
                           "velocity limit"),
     "occlusion_point_7": (TUTORIAL + "occlusion: {start: 1, duration: 1, points: [7]}\n",
                           "occlusion.points[0]"),
-    # 6. max_wall_s.
+    # 6. The under-actuated robots (issue 13).
+    "redundancy_without_pan_offset": (
+        _sub((DIAGRAMS / "wheeled_base_redundancy.yaml").read_text(), "pan_offset: 0.2",
+             "pan_offset: 0.0"), "pan_offset", "redundancy"),
+    "quadrotor_thrust_below_hover": (
+        (DIAGRAMS / "quadrotor_ibvs.yaml").read_text() + "params: {max_thrust: 1.0}\n",
+        "params.max_thrust"),
+    "quadrotor_pad_out_of_view": (
+        _sub((DIAGRAMS / "quadrotor_ibvs.yaml").read_text(),
+             "X_WB_initial: {translation: [0.5, 0.0, 1.53]",
+             "X_WB_initial: {translation: [3.0, 0.0, 1.53]"), "X_WB_initial"),
+    # 7. max_wall_s.
     "max_wall_s_zero": (TUTORIAL + "max_wall_s: 0\n", "max_wall_s", "positive"),
     "max_wall_s_negative": (ARM + "max_wall_s: -1\n", "max_wall_s"),
     "max_wall_s_nan": (TUTORIAL + "max_wall_s: .nan\n", "max_wall_s"),

@@ -4,7 +4,7 @@ and joint-space margins (34.36–34.40) with it."""
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_vs.control.eye_to_hand import joint_space_stability_margins

@@ -47,6 +47,15 @@ from drake_vs.control.trajectory import (
     plan_feature_trajectory,
     tracking_velocity,
 )
+from drake_vs.control.unicycle import (
+    camera_point_jacobian,
+    check_polar_gains,
+    polar_coordinates,
+    polar_law,
+    redundancy_law,
+    unicycle_step,
+)
+
 
 __all__ = [
     "AdaptiveGain",
@@ -62,6 +71,8 @@ __all__ = [
     "ServoStatus",
     "SwitchingState",
     "base_referenced_jacobian",
+    "camera_point_jacobian",
+    "check_polar_gains",
     "condition_number",
     "eye_to_hand_feature_jacobian",
     "eye_to_hand_feature_jacobian_from_base",
@@ -73,9 +84,12 @@ __all__ = [
     "next_law",
     "partitioned_velocity",
     "plan_feature_trajectory",
+    "polar_coordinates",
+    "polar_law",
     "polygon_sigma",
     "polygon_sigma_interaction",
     "pseudo_inverse",
+    "redundancy_law",
     "saturate_twist",
     "servo_diagnostics",
     "segment_angle",
@@ -85,4 +99,5 @@ __all__ = [
     "stability_margins",
     "switching_step",
     "tracking_velocity",
+    "unicycle_step",
 ]

@@ -37,7 +37,8 @@ RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
 # (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
 # (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, a
 # tracking law's ‖∂ê/∂t‖ and a moving target's pose (p_WO, θu_WO), the direct
-# joint law's margins (34.39/34.40: λ_min of the symmetric part, min Re λ), and
+# joint law's margins (34.39/34.40: λ_min of the symmetric part, min Re λ), a
+# quadrotor's tilt, and
 # the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
 # motion perceptibility, the positivity margins of (34.14) and (34.13), whether
 # those were computed (the true L_e known), and ‖L̂ − L_e‖_F / ‖L_e‖_F.
@@ -55,7 +56,9 @@ OPTIONAL_RECORDED = {
     "interaction_error": ["interaction_error"],
     "error_rate_norm": ["error_rate_norm"],
     "joint_margins": ["joint_margin_sym", "joint_margin_eig"],
+    "tilt_deg": ["tilt_deg"],
     "target_pose": ["X_WO_x", "X_WO_y", "X_WO_z", "X_WO_tux", "X_WO_tuy", "X_WO_tuz"],
+    "base_pose": ["base_x", "base_y", "base_theta", "base_pan"],  # A wheeled base's state.
 }
 # Of these, the ones computed from the measurements at t_k, read with them before
 # the controller's update (after it, the robot's new state would make the sensor

@@ -27,7 +27,9 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
         image_size: (width, height) of the image in pixels.
         X_CdO: 4×4 desired target pose in the camera frame.
     """
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+    base = "base_x" in trace.columns  # A wheeled base: its path from above too.
+    panels = 4 if base else 3
+    fig, axes = plt.subplots(1, panels, figsize=(16 + 5 * (panels - 3), 5))
     fig.suptitle(title)
 
     ax = axes[0]
@@ -63,7 +65,7 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
     ax.legend(fontsize=8)
 
     fig.delaxes(axes[2])
-    ax = fig.add_subplot(1, 3, 3, projection="3d")
+    ax = fig.add_subplot(1, panels, 3, projection="3d")
     p = 100 * camera_path_in_desired_frame(trace, X_CdO)
     ax.plot(p[:, 0], p[:, 1], p[:, 2], "b-")
     if len(p):
@@ -82,7 +84,28 @@ def plot_servo_run(trace, *, desired_pixels, image_size, X_CdO, path, title=""):
     ax.set_zlabel("z (cm)")
     ax.set_title("camera path in the desired camera frame")
     ax.legend()
+    if base:
+        _plot_base_path(axes[3], trace)
 
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _plot_base_path(ax, trace):
+    """A ground robot's path from above (the trace's base_x, base_y, base_theta),
+    with its heading every second."""
+    x, y, theta, t = trace["base_x"], trace["base_y"], trace["base_theta"], trace["t"]
+    ax.plot(x, y, "k-", lw=1.5)
+    if len(x):
+        ax.plot(x[0], y[0], "o", color="k", mfc="none", ms=8, label="start")
+        ax.plot(x[-1], y[-1], "s", color="k", ms=6, label="end")
+        every = np.flatnonzero(np.diff(np.floor(t), prepend=-1.0) > 0)
+        ax.quiver(x[every], y[every], np.cos(theta[every]), np.sin(theta[every]),
+                  angles="xy", scale=25, width=0.004, color="C0", label="heading")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("base path (from above)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)

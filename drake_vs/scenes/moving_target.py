@@ -32,7 +32,8 @@ from drake_vs.models import ConfigureParser
 from drake_vs.scenes.arm import TARGET_PLATE_URL
 from drake_vs.systems.free_body_positions import FreeBodyPositions
 
-__all__ = ["AddMovingTarget", "AddOccluder", "MovingBody", "OCCLUDER_RGBA"]
+__all__ = ["AddMovingTarget", "AddOccluder", "ConnectPosedBody", "MovingBody",
+           "OCCLUDER_RGBA", "check_pose_port"]
 
 # The occluder's colour: dark grey, unsaturated, so no disk colour matches it.
 OCCLUDER_RGBA = (0.15, 0.15, 0.15, 1.0)
@@ -89,7 +90,7 @@ def AddMovingTarget(builder, *, scene_graph, X_WO, name="moving_target"):
     (instance,) = ConfigureParser(Parser(plant)).AddModels(url=TARGET_PLATE_URL)
     body = plant.GetBodyByName("plate", instance)
     plant.Finalize()
-    return _connect(builder, scene_graph, plant, body, X_WO, name)
+    return ConnectPosedBody(builder, scene_graph, plant, body, X_WO, name)
 
 
 def AddOccluder(builder, *, scene_graph, X_WB, size, name="occluder"):
@@ -127,7 +128,7 @@ def AddOccluder(builder, *, scene_graph, X_WB, size, name="occluder"):
     plant.RegisterVisualGeometry(body, RigidTransform(), Box(*size), f"{name}_visual",
                                  np.array(OCCLUDER_RGBA))
     plant.Finalize()
-    return _connect(builder, scene_graph, plant, body, X_WB, name)
+    return ConnectPosedBody(builder, scene_graph, plant, body, X_WB, name)
 
 
 def _check_arguments(caller, builder, scene_graph, port_name, port, name):
@@ -136,13 +137,7 @@ def _check_arguments(caller, builder, scene_graph, port_name, port, name):
     if not isinstance(scene_graph, SceneGraph):
         raise ValueError(f"{caller} scene_graph: must be a SceneGraph, got "
                          f"{scene_graph!r}")
-    if not isinstance(port, OutputPort):
-        raise ValueError(f"{caller} {port_name}: must be an output port, got {port!r}")
-    if port.get_data_type() != PortDataType.kAbstractValued or not isinstance(
-            port.Allocate().get_value(), RigidTransform):
-        raise ValueError(f"{caller} {port_name}: the port "
-                         f"{port.get_system().get_name()}.{port.get_name()} must carry "
-                         f"a RigidTransform (an abstract-valued port)")
+    check_pose_port(caller, port_name, port)
     if not isinstance(name, str) or not name:
         raise ValueError(f"{caller} name: must be a non-empty string, got {name!r}")
     for suffix in ("_positions", "_geometry_pose"):
@@ -160,7 +155,11 @@ def _new_plant(name, scene_graph):
     return plant
 
 
-def _connect(builder, scene_graph, plant, body, pose, name):
+def ConnectPosedBody(builder, scene_graph, plant, body, pose, name):
+    """Poses the free ``body`` of ``plant`` (a plant of its own registered with
+    ``scene_graph``, not in the builder) from the RigidTransform port ``pose``:
+    FreeBodyPositions → MultibodyPositionToGeometryPose → the scene graph's source
+    pose port. Returns the MovingBody."""
     positions = builder.AddNamedSystem(f"{name}_positions",
                                        FreeBodyPositions(plant=plant, body=body))
     to_pose = builder.AddNamedSystem(f"{name}_geometry_pose",
@@ -171,3 +170,15 @@ def _connect(builder, scene_graph, plant, body, pose, name):
                     scene_graph.get_source_pose_port(plant.get_source_id()))
     return MovingBody(plant=plant, body=body, frame=body.body_frame(), pose=pose,
                       position=positions.GetOutputPort("position"))
+
+
+def check_pose_port(caller, port_name, port):
+    """``port`` is an output port carrying a RigidTransform; a ValueError naming
+    ``caller`` and ``port_name`` otherwise."""
+    if not isinstance(port, OutputPort):
+        raise ValueError(f"{caller} {port_name}: must be an output port, got {port!r}")
+    if port.get_data_type() != PortDataType.kAbstractValued or not isinstance(
+            port.Allocate().get_value(), RigidTransform):
+        raise ValueError(f"{caller} {port_name}: the port "
+                         f"{port.get_system().get_name()}.{port.get_name()} must carry "
+                         f"a RigidTransform (an abstract-valued port)")

@@ -2,14 +2,29 @@
 
 import copy
 
+from pydrake.common.schema import Transform
 from pydrake.systems.lcm import ApplyLcmBusConfig
-from pydrake.systems.sensors import ApplyCameraConfig
+from pydrake.systems.sensors import ApplyCameraConfig, CameraConfig
 
 from drake_vs.camera_model import PinholeCamera
+from drake_vs.scenes.arm_station import RENDERER_NAME
 
 # ApplyCameraConfig publishes images over LCM (rendering every 1/fps whether or not
 # anyone reads them) unless its bus is opted out; the library never publishes.
 _OPT_OUT_BUS = "drake_vs_opt_out"
+
+
+def frame_camera_config(*, name, image_size, fov_y_deg, base_frame, z_far):
+    """The ``CameraConfig`` of an RGB-D camera on the frame ``base_frame``
+    ("model::frame", Drake's camera axes), ``image_size`` (width, height) [px],
+    the vertical ``fov_y_deg``, depth from 0.05 m to ``z_far`` [m], rendered by
+    the RENDERER_NAME RenderEngineVtk every drake_vs SceneGraph has."""
+    width, height = image_size
+    return CameraConfig(name=name, width=width, height=height,
+                        focal=CameraConfig.FovDegrees(y=fov_y_deg),
+                        depth=True, z_near=0.05, z_far=z_far,
+                        renderer_name=RENDERER_NAME, renderer_class="RenderEngineVtk",
+                        X_PB=Transform(base_frame=base_frame))
 
 
 def AddRgbdCamera(builder, config, *, plant=None, scene_graph=None):

@@ -18,6 +18,11 @@ from drake_vs.systems.meshcat_pose import MeshcatPoseSetter
 from drake_vs.systems.numerical_interaction_estimator import NumericalInteractionEstimator
 from drake_vs.systems.occluder_pose import OccluderPose
 from drake_vs.systems.point_projector import PointProjector
+from drake_vs.systems.quadrotor_servo import (
+    DerotatedPoints,
+    ImuAttitude,
+    VelocityReferenceFromTwist,
+)
 from drake_vs.systems.realized_motion import RealizedJointVelocity, RealizedTwist
 from drake_vs.systems.pose_features import FeaturesFromPose, FeaturesFromVectors, PoseFeatures
 from drake_vs.systems.relative_pose import RelativePose
@@ -27,11 +32,14 @@ from drake_vs.systems.target_motion_estimator import TargetMotionEstimator
 from drake_vs.systems.target_trajectory_source import TargetTrajectorySource
 from drake_vs.systems.timed_occlusion import TimedOcclusion
 from drake_vs.systems.two_view_estimators import EssentialEstimator, StereoDepthEstimator
+from drake_vs.systems.unicycle_base import UnicycleBase
+from drake_vs.systems.wheeled_base_laws import WheeledBaseServoLaw
 from drake_vs.systems.visual_servo_controller import VisualServoController
 
 __all__ = [
     "CameraJacobian",
     "CameraPathVisualizer",
+    "DerotatedPoints",
     "EssentialEstimator",
     "EyeInHand",
     "EyeToHand",
@@ -44,6 +52,7 @@ __all__ = [
     "FreeBodyPositions",
     "FreeFlyingCamera",
     "HomographyEstimator",
+    "ImuAttitude",
     "InteractionMatrixEstimator",
     "JointSpaceMapper",
     "LqgServoController",
@@ -63,5 +72,8 @@ __all__ = [
     "TargetMotionEstimator",
     "TargetTrajectorySource",
     "TimedOcclusion",
+    "UnicycleBase",
+    "VelocityReferenceFromTwist",
     "VisualServoController",
+    "WheeledBaseServoLaw",
 ]

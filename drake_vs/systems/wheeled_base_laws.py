@@ -1,0 +1,269 @@
+"""The visual-servo laws of the non-holonomic wheeled base of 34.10 on a visually
+estimated target pose (layer 3): the polar law (PBVS of the base pose) and the
+redundancy law (the camera's planar pose, with the pan joint).
+
+Both read the target pose X_CO estimated by PnP from the detected disks, the
+target's known pose X_WO (the "map": the world frame is only where the target
+is; every pose the laws use is relative to it) and the pan angle q_pan from the
+base's encoder (its ``state``). From them:
+
+    X_WC = X_WO · X_CO⁻¹,   (x_C, y_C, φ) its planar pose (φ the heading of z_C),
+    θ = φ − q_pan,          p_B = p_C − d (cos θ, sin θ),
+
+and the camera's planar pose error e = (x_C − x_C*, y_C − y_C*, wrap(φ − φ*))
+against the goal camera pose X_WC*.
+"""
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_vs.checks import check_choice, check_finite, check_positive
+from drake_vs.control.status import ServoStatus
+from drake_vs.control.unicycle import (camera_point_jacobian, check_polar_gains,
+                                       polar_coordinates, polar_law,
+                                       redundancy_law, wrap_angle)
+
+__all__ = ["WHEELED_BASE_LAWS", "CommandScale", "WheeledBaseServoLaw",
+           "base_polar_coordinates",
+           "planar_camera_pose",
+           "wheeled_base_command"]
+
+WHEELED_BASE_LAWS = ("polar", "redundancy")
+
+
+def planar_camera_pose(X_WC):
+    """(x_C, y_C, φ) of a camera pose (a RigidTransform or 4×4): its position on
+    the floor plane and the heading φ = atan2 of its optical axis z_C in x–y."""
+    T = X_WC.GetAsMatrix4() if isinstance(X_WC, RigidTransform) else np.asarray(X_WC)
+    z = T[:3, 2]
+    return float(T[0, 3]), float(T[1, 3]), math.atan2(z[1], z[0])
+
+
+def base_polar_coordinates(camera_pose, camera_goal, pan, d):
+    """(ρ, α, β) of the base against the base goal (``wheeled_base_command``)."""
+    x, y, phi = camera_pose
+    xg, yg, phig = camera_goal
+    theta = phi - pan
+    goal = np.array([xg - d * math.cos(phig), yg - d * math.sin(phig), phig])
+    return np.array(polar_coordinates(x - d * math.cos(theta),
+                                      y - d * math.sin(theta), theta, goal))
+
+
+def wheeled_base_command(law, camera_pose, camera_goal, pan, *, d, gain=1.0,
+                         polar_gains=(1.0, 3.0, -1.0), pan_gain=0.0, bearing=0.0,
+                         parked=False):
+    """The base's command for the camera's planar pose ``camera_pose`` =
+    (x_C, y_C, φ) and the goal's ``camera_goal``, with the pan angle ``pan``.
+
+    ``law`` "polar": the base pose B (θ = φ − q_pan, p_B = p_C − d (cos θ,
+    sin θ)) against the base goal that puts the camera at the goal with the pan
+    at 0 (θ* = φ*, p_B* = p_C* − d (cos θ*, sin θ*)), as (ρ, α, β)
+    (``polar_coordinates``) → ``polar_law`` (v, ω). The law is discontinuous at
+    the goal: no continuous time-invariant feedback can stabilise the unicycle
+    there (Brockett; drake_vs.control.unicycle). The pan joint keeps the target
+    in view as a secondary task: q̇_pan = −ω − k_pan · b, with b = ``bearing``
+    the target's horizontal bearing in the image (atan2(x, z) of its centre in C,
+    > 0 to the right), which cancels the base's turn and centres the plate; at
+    the goal b = 0 exactly when q_pan = 0, so the camera reaches the goal pose.
+    With ``pan_gain`` = 0 the pan is held (q̇_pan = 0) and the camera turns with
+    the base. ``parked``: the base is within the parking radius of its goal
+    position, and turns in place, (v, ω) = ``polar_law`` at ρ = 0 = (0, −k_β β)
+    with β = wrap(θ* − θ): at ρ of the order of the estimate's noise, α (the
+    bearing of a goal millimetres away) is noise, and ω = k_α α would chatter;
+    the pan's task is then the camera heading, q̇_pan = −ω − k_pan e_φ.
+
+    ``law`` "redundancy": the camera error e → ``redundancy_law`` (v, ω, q̇_pan)
+    = −λ J⁻¹ e (d ≠ 0): the camera's (x, y, φ) are controlled, the base's
+    heading is not.
+
+    Returns:
+        (command (3,) (v, ω, q̇_pan), error (3,) e, polar (3,) (ρ, α, β) (zeros
+        for "redundancy"), the camera twist (6,) (v, ω) in C that the command
+        gives).
+    """
+    x, y, phi = camera_pose
+    xg, yg, phig = camera_goal
+    error = np.array([x - xg, y - yg, wrap_angle(phi - phig)])
+    theta = phi - pan
+    polar = np.zeros(3)
+    if law == "polar":
+        polar[:] = base_polar_coordinates(camera_pose, camera_goal, pan, d)
+        v, omega = (polar_law(0.0, 0.0, wrap_angle(phig - theta), *polar_gains)
+                    if parked else polar_law(*polar, *polar_gains))
+        # Parked, the pan brings the camera's heading to the goal's (centring
+        # the plate from a base millimetres off its goal would not).
+        pan_error = error[2] if parked else bearing
+        command = np.array([v, omega, -omega - pan_gain * pan_error if pan_gain > 0.0
+                            else 0.0])
+    else:
+        command = np.array(redundancy_law(error, gain, d, theta=theta, pan=pan))
+    # (ẋ_C, ẏ_C, φ̇) in W, then expressed in C (z_C = (cos φ, sin φ, 0), x_C =
+    # (sin φ, −cos φ, 0), y_C = −z_W).
+    xdot, ydot, phidot = camera_point_jacobian(theta, pan, d) @ command
+    c, s = math.cos(phi), math.sin(phi)
+    R_WC = np.array([[s, 0.0, c], [-c, 0.0, s], [0.0, -1.0, 0.0]])
+    twist = np.concatenate([R_WC.T @ [xdot, ydot, 0.0], R_WC.T @ [0.0, 0.0, phidot]])
+    return command, error, polar, twist
+
+
+class WheeledBaseServoLaw(LeafSystem):
+    """The sampled law of the wheeled base on the PnP estimate of X_CO.
+
+    .. pydrake_system::
+
+        name: WheeledBaseServoLaw
+        input_ports:
+        - X_CO
+        - valid
+        - base_state
+        output_ports:
+        - command
+        - camera_twist
+        - error
+        - status
+        - polar
+        - sampled_base_state
+
+    ``X_CO`` (a RigidTransform) is the estimate, ``valid`` the estimator's flag
+    (< 0.5: lost), ``base_state`` the UnicycleBase's (x, y, θ, q_pan), of which
+    only q_pan (the encoder) is read (and echoed). Every ``period`` (offset 0) it samples them
+    and holds, as its state (no direct feedthrough): ``command`` (v, ω, q̇_pan)
+    (``wheeled_base_command``), ``camera_twist`` (6: the camera twist in C the
+    command gives), ``error`` (the camera's planar pose error (e_x [m], e_y [m],
+    e_φ [rad])), ``polar`` ((ρ, α, β) of the polar law, zeros for the redundancy
+    law; the polar law's gaze reads the bearing atan2(x, z) of ᶜt_o),
+    ``sampled_base_state`` (the ``base_state`` it sampled, whatever the
+    estimate: read after the sample it is the base at the sample time, where
+    the base's own output has already moved on) and ``status`` (a ServoStatus:
+    CONVERGED when ‖(e_x, e_y)‖ < ``stop_position`` and |e_φ| <
+    ``stop_heading``; FEATURES_LOST, with every other output zero, when not
+    ``valid`` or the estimate is not finite; else OK). The command is scaled
+    into the base's limits (Args).
+
+    Args:
+        law: "polar" or "redundancy".
+        X_WO: the target's known pose in the world.
+        X_WCd: the goal camera pose in the world.
+        pan_offset: d [m] (≠ 0 for "redundancy").
+        period [s]: > 0.
+        gain: λ > 0 [1/s] of the redundancy law.
+        polar_gains: (k_ρ, k_α, k_β), as ``check_polar_gains`` (strong).
+        pan_gain: k_pan ≥ 0 [1/s] of the polar law's gaze (0: the pan held).
+        park_radius [m]: ≥ 0; the polar law turns in place once ρ < park_radius,
+            until ρ > 3 park_radius (hysteresis; 0: never).
+        stop_position [m], stop_heading [rad]: ≥ 0, the convergence thresholds.
+        wheel_radius, axle_width [m], max_wheel_speed, max_pan_rate [rad/s]:
+            the base's (UnicycleBase) limits. The law scales its whole command
+            (v, ω, q̇_pan) by one factor into them, so that the base applies it
+            unclipped: the base's own limit would scale (v, ω) but clip q̇_pan
+            alone, and the pan would stop cancelling the base's turn.
+    """
+
+    def __init__(self, *, law, X_WO, X_WCd, pan_offset, period, gain=1.0,
+                 polar_gains=(1.0, 3.0, -1.0), pan_gain=0.0, park_radius=0.0,
+                 stop_position=0.01,
+                 stop_heading=math.radians(1.0), wheel_radius=0.1, axle_width=0.4,
+                 max_wheel_speed=np.inf, max_pan_rate=np.inf):
+        super().__init__()
+        name = "WheeledBaseServoLaw"
+        self._law = check_choice(f"{name} law", law, WHEELED_BASE_LAWS)
+        self._X_WO = X_WO
+        self._goal = planar_camera_pose(X_WCd)
+        self._d = check_finite(f"{name} pan_offset", pan_offset)
+        if self._law == "redundancy" and self._d == 0.0:
+            raise ValueError(f"{name} pan_offset: the redundancy law needs d ≠ 0 "
+                             f"(det J = d), got 0")
+        self._period = check_positive(f"{name} period", period)
+        self._gain = check_positive(f"{name} gain", gain)
+        self._polar_gains = check_polar_gains(*polar_gains)
+        self._pan_gain = check_finite(f"{name} pan_gain", pan_gain)
+        if self._pan_gain < 0.0:
+            raise ValueError(f"{name} pan_gain: must be ≥ 0, got {pan_gain:g}")
+        self._stop_position = check_finite(f"{name} stop_position", stop_position)
+        self._stop_heading = check_finite(f"{name} stop_heading", stop_heading)
+        self._park_radius = check_finite(f"{name} park_radius", park_radius)
+        self._r = check_positive(f"{name} wheel_radius", wheel_radius)
+        self._b = check_positive(f"{name} axle_width", axle_width)
+        self._max_wheel_speed = check_positive(f"{name} max_wheel_speed",
+                                               max_wheel_speed, allow_inf=True)
+        self._max_pan_rate = check_positive(f"{name} max_pan_rate", max_pan_rate,
+                                            allow_inf=True)
+        self._X_CO_port = self.DeclareAbstractInputPort(
+            "X_CO", AbstractValue.Make(RigidTransform()))
+        self._valid_port = self.DeclareVectorInputPort("valid", 1)
+        self._state_port = self.DeclareVectorInputPort("base_state", 4)
+        self._indices = {}
+        for port, size in (("command", 3), ("camera_twist", 6), ("error", 3),
+                           ("status", 1), ("polar", 3), ("sampled_base_state", 4)):
+            self._indices[port] = self.DeclareDiscreteState(BasicVector(np.zeros(size)))
+            self.DeclareStateOutputPort(port, self._indices[port])
+        self._parked_index = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._Update)
+
+    def _Update(self, context, discrete_state):
+        values = {"command": np.zeros(3), "camera_twist": np.zeros(6),
+                  "error": np.zeros(3), "status": [float(ServoStatus.FEATURES_LOST)],
+                  "polar": np.zeros(3)}
+        T_CO = self._X_CO_port.Eval(context).GetAsMatrix4()
+        base_state = self._state_port.Eval(context)
+        pan = float(base_state[3])
+        if (self._valid_port.Eval(context)[0] >= 0.5 and np.all(np.isfinite(T_CO))
+                and math.isfinite(pan)):
+            X_WC = self._X_WO.multiply(RigidTransform(T_CO).inverse())
+            bearing = math.atan2(T_CO[0, 3], T_CO[2, 3])
+            pose = planar_camera_pose(X_WC)
+            parked = False
+            if self._law == "polar" and self._park_radius > 0.0:
+                rho = base_polar_coordinates(pose, self._goal, pan, self._d)[0]
+                was = context.get_discrete_state(self._parked_index).value()[0] > 0.5
+                parked = rho < (3.0 if was else 1.0) * self._park_radius
+            discrete_state.get_mutable_vector(self._parked_index).SetFromVector(
+                [float(parked)])
+            command, error, polar, twist = wheeled_base_command(
+                self._law, pose, self._goal, pan, d=self._d, parked=parked,
+                gain=self._gain, polar_gains=self._polar_gains,
+                pan_gain=self._pan_gain, bearing=bearing)
+            wheel = (abs(command[0]) + abs(command[1]) * self._b / 2.0) / self._r
+            scale = min(1.0, self._max_wheel_speed / wheel if wheel > 0.0 else 1.0,
+                        self._max_pan_rate / abs(command[2]) if command[2] else 1.0)
+            command, twist = scale * command, scale * twist
+            converged = (math.hypot(error[0], error[1]) < self._stop_position
+                         and abs(error[2]) < self._stop_heading)
+            values = {"command": command, "camera_twist": twist, "error": error,
+                      "status": [float(ServoStatus.CONVERGED if converged
+                                       else ServoStatus.OK)],
+                      "polar": polar}
+        values["sampled_base_state"] = (base_state if np.all(np.isfinite(base_state))
+                                        else np.zeros(4))
+        for port, value in values.items():
+            discrete_state.get_mutable_vector(self._indices[port]).SetFromVector(value)
+
+
+class CommandScale(LeafSystem):
+    """The fraction of the law's (v, ω) the base applied: ‖applied‖/‖command‖
+    (the wheel-speed limit scales both by one factor), 1 for a zero command.
+
+    .. pydrake_system::
+
+        name: CommandScale
+        input_ports:
+        - command
+        - applied_command
+        output_ports:
+        - command_scale
+    """
+
+    def __init__(self):
+        super().__init__()
+        self._command = self.DeclareVectorInputPort("command", 3)
+        self._applied = self.DeclareVectorInputPort("applied_command", 3)
+        self.DeclareVectorOutputPort("command_scale", 1, self._Calc)
+
+    def _Calc(self, context, output):
+        commanded = np.linalg.norm(self._command.Eval(context)[:2])
+        applied = np.linalg.norm(self._applied.Eval(context)[:2])
+        output.SetFromVector([applied / commanded if commanded > 0.0 else 1.0])
