@@ -70,6 +70,7 @@ from pydrake.systems.sensors import CameraConfig
 from drake_vs.checks import check_shape
 from drake_vs.control.status import ServoStatus
 from drake_vs.control.unicycle import wrap_angle
+from drake_vs.control.wheeled_base import planar_camera_pose
 from drake_vs.loops import (
     AddDiskCamera,
     BuiltLoop,
@@ -91,11 +92,7 @@ from drake_vs.scenes.rgbd_camera import CameraModelFromConfig, frame_camera_conf
 from drake_vs.scenes.wheeled_base import AddWheeledBaseGeometryFor
 from drake_vs.systems import CameraPathVisualizer, PoseEstimator, RelativePose
 from drake_vs.systems.unicycle_base import UnicycleBase
-from drake_vs.systems.wheeled_base_laws import (
-    CommandScale,
-    WheeledBaseServoLaw,
-    planar_camera_pose,
-)
+from drake_vs.systems.wheeled_base_laws import CommandScale, WheeledBaseServoLaw
 
 CAMERA_PATH_COLOR = Rgba(1.0, 0.0, 1.0, 1.0)
 # The plate is turned by this [rad] in its own plane (about +Z_O): seen from the

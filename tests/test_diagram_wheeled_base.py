@@ -19,8 +19,8 @@ from drake_vs.control.status import ServoStatus
 from drake_vs.diagrams import wheeled_base as dut
 from drake_vs.loops.outputs import OUTPUT_FILES
 from drake_vs.reporting.trace import Trace
-from drake_vs.systems.wheeled_base_laws import (WheeledBaseServoLaw,
-                                                wheeled_base_command)
+from drake_vs.control.wheeled_base import wheeled_base_command
+from drake_vs.systems.wheeled_base_laws import WheeledBaseServoLaw
 from fixtures_paths import DIAGRAMS
 
 POLAR = DIAGRAMS / "wheeled_base_polar.yaml"

@@ -9,6 +9,7 @@ from drake_vs.features.derotation import (
     derotate_points,
     level_camera_rotation,
     reduced_interaction_matrix,
+    velocity_reference_from_twist,
 )
 from drake_vs.features.points import point_interaction_matrix, project_points
 from drake_vs.spatial import homogeneous, inverse_pose
@@ -48,3 +49,20 @@ def test_the_reduced_matrix_commands_only_translation_and_yaw():
     np.testing.assert_array_equal(L4[:, [0, 1, 2, 5]], L[:, [0, 1, 2, 5]])
     v = -np.linalg.pinv(L4) @ np.arange(8.0)
     assert v[3] == 0.0 and v[4] == 0.0
+
+
+def test_the_velocity_reference_moves_the_camera_with_the_twist():
+    v_c = np.array([0.1, -0.2, 0.3, 0.0, 0.0, 0.4])
+    roll, pitch, yaw = 0.1, -0.15, 0.6
+    # Derotated: the level virtual camera R_z(ψ) R_BC; naive: the tilted camera.
+    for derotated, R_WC in ((True, _rpy(0.0, 0.0, yaw) @ R_BC),
+                            (False, _rpy(roll, pitch, yaw) @ R_BC)):
+        reference = velocity_reference_from_twist(v_c, (roll, pitch, yaw), R_BC,
+                                                  derotated)
+        np.testing.assert_allclose(reference[:3], R_WC @ v_c[:3], atol=1e-14)
+        np.testing.assert_allclose(reference[3], (R_WC @ v_c[3:])[2], atol=1e-14)
+    # The level camera looks down (z_V = −z_W): ω about its axis is −yaw rate.
+    level = velocity_reference_from_twist(v_c, (0.0, 0.0, yaw), R_BC, True)
+    assert level[3] == pytest.approx(-0.4)
+    np.testing.assert_array_equal(velocity_reference_from_twist(
+        [np.nan, 0, 0, 0, 0, 0], (0.0, 0.0, 0.0), R_BC, True), np.zeros(4))

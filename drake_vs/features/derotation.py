@@ -5,25 +5,16 @@ features that move only with the degrees of freedom the vehicle controls
 directly (its translation and yaw)."""
 
 import numpy as np
+from pydrake.math import RollPitchYaw
 
 from drake_vs.checks import check_shape
 
 __all__ = ["DEROTATED_COLUMNS", "derotate_points", "level_camera_rotation",
-           "reduced_interaction_matrix"]
+           "reduced_interaction_matrix", "velocity_reference_from_twist"]
 
 # The twist components a level virtual camera on a quadrotor commands: (v, ω_z)
 # (its roll and pitch are the inner loop's, not the law's).
 DEROTATED_COLUMNS = (0, 1, 2, 5)
-
-
-def _rotation_x(angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rotation_y(angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def level_camera_rotation(roll, pitch, R_BC):
@@ -34,7 +25,8 @@ def level_camera_rotation(roll, pitch, R_BC):
     camera R_WV = R_z(ψ) R_BC, R_VC = R_BCᵀ R_y(θ) R_x(φ) R_BC: the yaw cancels.
     """
     R_BC = check_shape("R_BC", R_BC, (3, 3))
-    return R_BC.T @ _rotation_y(pitch) @ _rotation_x(roll) @ R_BC
+    tilt = RollPitchYaw(roll, pitch, 0.0).ToRotationMatrix().matrix()  # R_y(θ) R_x(φ)
+    return R_BC.T @ tilt @ R_BC
 
 
 def derotate_points(s, Z, R_VC):
@@ -57,3 +49,19 @@ def reduced_interaction_matrix(L, columns=DEROTATED_COLUMNS):
     mask[list(columns)] = True
     L[..., ~mask] = 0.0
     return L
+
+
+def velocity_reference_from_twist(v_c, attitude, R_BC, derotated):
+    """(v_x, v_y, v_z, yaw rate) in the world for a vehicle whose camera (R_BC on
+    the body) is to move with the twist v_c = (v, ω): the level virtual camera's
+    (``derotated``, R_WV = R_z(ψ) R_BC) or the real camera's (R_WC = R_WB R_BC),
+    R_WB from ``attitude`` = (roll, pitch, yaw). v_W = R v; the yaw rate is the
+    world z component of R ω. A twist that is not finite gives zeros (hover)."""
+    v_c = np.asarray(v_c, dtype=float)
+    if not np.all(np.isfinite(v_c)):
+        return np.zeros(4)
+    roll, pitch, yaw = attitude
+    R_WB = RollPitchYaw(0.0 if derotated else roll, 0.0 if derotated else pitch,
+                        yaw).ToRotationMatrix().matrix()
+    R = R_WB @ np.asarray(R_BC, dtype=float)
+    return np.concatenate([R @ v_c[:3], [(R @ v_c[3:])[2]]])

@@ -13,7 +13,7 @@ from drake_vs.loops.scene_checks import check_fov_y_deg, check_image_size
 from drake_vs.loops.scheme_configs import PbvsCto, SchemeConfig
 from drake_vs.loops.target_configs import Fixed
 from drake_vs.loops.tracking_configs import NoCompensation
-from drake_vs.systems.wheeled_base_laws import WHEELED_BASE_LAWS
+from drake_vs.control.wheeled_base import WHEELED_BASE_LAWS
 
 __all__ = ["GOAL_DISTANCE_RANGE", "MAX_START_DISTANCE", "WheeledBaseSettings"]
 

@@ -10,7 +10,9 @@ J_s = L_s ᶜX_N J(q) (34.35) from the plant's camera Jacobian (e.g.
 model_instance=station.head)``).
 
 The moving target is not part of the station: add it to the same
-``scene_graph`` (a kinematic plant of its own, drake-facts §2e). For tests and a
+``scene_graph`` (``drake_vs.scenes.moving_target.AddMovingTarget``: a free body of
+a plant of its own, posed from a port, so that no body joins the head's plant).
+For tests and a
 fixed-target run, ``X_WO`` welds the static target plate into the station's plant.
 """
 

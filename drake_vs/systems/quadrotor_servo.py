@@ -6,21 +6,13 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.checks import check_integer, check_non_negative, check_positive, check_shape
-from drake_vs.features.derotation import derotate_points, level_camera_rotation
+from drake_vs.features.derotation import (
+    derotate_points,
+    level_camera_rotation,
+    velocity_reference_from_twist,
+)
 
 __all__ = ["DerotatedPoints", "ImuAttitude", "VelocityReferenceFromTwist"]
-
-
-def _rotation_z(angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rpy_matrix(roll, pitch, yaw):
-    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    return _rotation_z(yaw) @ Ry @ Rx
 
 
 class ImuAttitude(LeafSystem):
@@ -143,11 +135,6 @@ class VelocityReferenceFromTwist(LeafSystem):
         self.DeclareVectorOutputPort("velocity_reference", BasicVector(4), self._Calc)
 
     def _Calc(self, context, output):
-        v_c = self._twist_port.Eval(context)
-        roll, pitch, yaw = self._attitude_port.Eval(context)
-        if not np.all(np.isfinite(v_c)):
-            output.SetFromVector(np.zeros(4))
-            return
-        R_WB = _rotation_z(yaw) if self._derotated else _rpy_matrix(roll, pitch, yaw)
-        R = R_WB @ self._R_BC
-        output.SetFromVector(np.concatenate([R @ v_c[:3], [(R @ v_c[3:])[2]]]))
+        output.SetFromVector(velocity_reference_from_twist(
+            self._twist_port.Eval(context), self._attitude_port.Eval(context),
+            self._R_BC, self._derotated))
