@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= outputs
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench clean campaigns sweep
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,18 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_pan_tilt.py
 	$(PY) benchmarks/bench_joint_laws.py
 	$(PY) benchmarks/bench_quadrotor.py
+	$(PY) benchmarks/bench_batch.py
+	$(PY) benchmarks/bench_arm_renderers.py  # VTK vs GL: needs an X display (xvfb-run -a make bench)
+
+# Every shipped campaign (campaigns/*.yaml) into $(OUT)/campaigns/<name>/; rerun to
+# resume. One: make sweep CAMPAIGN=campaigns/free_camera_points.yaml
+campaigns: $(STAMP)
+	for c in campaigns/*.yaml; do \
+	  $(VENV)/bin/drake-vs sweep $$c --out $(OUT)/campaigns/$$(basename $$c .yaml) || exit $$?; \
+	done
+
+sweep: $(STAMP)
+	$(VENV)/bin/drake-vs sweep $(CAMPAIGN) --out $(OUT)/campaigns/$(basename $(notdir $(CAMPAIGN)))
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -4,6 +4,16 @@ free_camera_ibvs_step_us      median wall time of one closed-loop control step o
                               the tutorial scenario (Simulator.AdvanceTo to the
                               next sample and its events: camera, projector, L̂
                               estimator, controller), no trace recording;
+free_camera_ibvs_floor_step_us   the same step of the same diagram (systems,
+                              ports, state, events, connections) with every
+                              Python callback empty (free_camera_floor.py):
+                              Drake's dispatch and the callback round trips alone;
+                              then the step's ratio to it, and where the step's
+                              time goes, callback by callback (each without the
+                              callbacks it triggers);
+free_camera_ibvs_floor_with_data_flow_step_us   the floor's diagram whose callbacks
+                              evaluate their systems' inputs first: the ports'
+                              data flow without the math;
 free_camera_ibvs_whole_run_step_us   one AdvanceTo over the whole run, divided by
                               the number of steps (no per-step Python loop);
 free_camera_ibvs_traced_step_us   the same through ``simulate``, which also reads
@@ -27,15 +37,18 @@ from drake_vs.diagrams.free_camera import build, load_scenario, simulate
 from drake_vs.features.points import project_points
 from drake_vs.interaction.analytic import PointInteractionEstimator
 from drake_vs.loops import scheme_configs
-from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
+from drake_vs.spatial import inverse_pose, se3_exp
+from free_camera_floor import callback_times, empty_callbacks, pulling_callbacks
 
 DIAGRAMS = pathlib.Path(__file__).resolve().parents[1] / "diagrams"
 REPEATS = 5
 
 
-def step_times_us(scenario):
-    """Per-step wall times (µs) of the closed loop over REPEATS runs of the scenario."""
-    diagram = build(scenario).diagram
+def step_times_us(scenario, diagram=None):
+    """Per-step wall times (µs) of the closed loop over REPEATS runs of the scenario
+    (of ``diagram`` if given, else the scenario's)."""
+    if diagram is None:
+        diagram = build(scenario).diagram
     times = []
     for _ in range(REPEATS):
         simulator = Simulator(diagram)
@@ -90,6 +103,19 @@ def math_step_us(scenario, n=2000):
     return 1e6 * statistics.median(times)
 
 
+def print_breakdown(scenario, diagram, num_steps):
+    """Each callback's time per step (µs, its own, not the callbacks it
+    triggers), over the same runs as the step figure; the rest is Drake's."""
+    with callback_times(diagram) as totals:
+        timed = build(scenario).diagram
+        total = np.sum(step_times_us(scenario, timed))
+    per_step = {key: 1e6 * seconds / num_steps for key, (seconds, _) in totals.items()}
+    for key, us in sorted(per_step.items(), key=lambda item: -item[1]):
+        print(f"  {key}: {us:.1f} µs/step ({totals[key][1] / num_steps:.2f} calls)")
+    print(f"  outside the callbacks: {total / num_steps - sum(per_step.values()):.1f}"
+          " µs/step (timers included)")
+
+
 def main():
     tutorial = load_scenario(filename=DIAGRAMS / "free_camera_tutorial.yaml")
     tutorial.max_steps = 648  # The whole converging run (ViSP: 648 rows).
@@ -97,6 +123,16 @@ def main():
     print(f"free_camera_ibvs_step_us: {np.median(steps):.1f}"
           f"   (mean {steps.mean():.1f}, p90 {np.percentile(steps, 90):.1f},"
           f" {len(steps)} steps)")
+    diagram = build(tutorial).diagram
+    with empty_callbacks(diagram):
+        floor = np.median(step_times_us(tutorial, build(tutorial).diagram))
+    with pulling_callbacks(diagram):
+        pulled = np.median(step_times_us(tutorial, build(tutorial).diagram))
+    print(f"free_camera_ibvs_floor_step_us: {floor:.1f}"
+          f"   (step/floor {np.median(steps) / floor:.2f})")
+    print(f"free_camera_ibvs_floor_with_data_flow_step_us: {pulled:.1f}"
+          f"   (step/that {np.median(steps) / pulled:.2f})")
+    print_breakdown(tutorial, diagram, len(steps))
     print(f"free_camera_ibvs_whole_run_step_us: {whole_run_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_traced_step_us: {traced_step_us(tutorial):.1f}")
     print(f"free_camera_ibvs_math_us: {math_step_us(tutorial):.1f}")

@@ -129,7 +129,8 @@ def resolve(scenario):
     X_CM_initial = check_transform("X_CM_initial", scenario.X_CM_initial)
     config = world_camera_config(name="fixed", X_WC=X_WC, width=scenario.image_size[0],
                                  height=scenario.image_size[1],
-                                 fov_y_deg=scenario.fov_y_deg)
+                                 fov_y_deg=scenario.fov_y_deg,
+                                 renderer=scenario.renderer)
     camera = CameraModelFromConfig(config)
     for field, X_CM in (("X_CM_desired", X_CdM), ("X_CM_initial", X_CM_initial)):
         check_points_visible(field, X_CM.GetAsMatrix4(), TOOL_MARKER_POINTS_M, camera)

@@ -40,13 +40,15 @@ from drake_vs.loops import (
 from drake_vs.loops.arm_settings import ArmSettings
 from drake_vs.loops.calibration import law_camera_mount
 from drake_vs.loops.extrinsic_configs import Extrinsics
+from drake_vs.loops.fault_configs import ArmFaults
+from drake_vs.loops.faults import AddArmFaults, fault_summary
 from drake_vs.loops.probe import RenderedProbe
 from drake_vs.loops.robots import AddRealizedMotion
 from drake_vs.loops.scene_checks import check_scheme_views
 from drake_vs.loops.target_configs import Fixed, Occlusion
 from drake_vs.loops.target_motion import AddTargetMotion, AddTrueTargetPose, final_X_CO
 from drake_vs.loops.teach import DESIRED_FEATURE_SOURCES, TaughtGoal, teach_arm_goal
-from drake_vs.scenes.arm import TARGET_POINTS_O
+from drake_vs.scenes.arm import TARGET_DISK_RADIUS, TARGET_POINTS_O
 from drake_vs.scenes.arm_reach import check_arm_target_path
 from drake_vs.scenes.arm_station import AddArmStation
 from drake_vs.scenes.rgbd_camera import CameraModelFromConfig, frame_camera_config
@@ -76,7 +78,8 @@ class Scenario(ArmSettings):
     a while. ``camera_mount`` is the wrist camera's mount on the flange as the
     joint law knows it (``Extrinsics``: the true one, or calibrated by
     ``calibrateHandEye`` from rendered poses, with an optional error on top);
-    the default is the plant's camera frame itself.
+    the default is the plant's camera frame itself. ``faults`` (ArmFaults): noise,
+    missed disks, a static occluder over part of a disk, latency.
     """
 
     diagram: str = "arm_ibvs"
@@ -85,6 +88,7 @@ class Scenario(ArmSettings):
     desired_features: str = "taught"
     occlusion: Occlusion = dataclasses.field(default_factory=Occlusion)
     camera_mount: Extrinsics = dataclasses.field(default_factory=Extrinsics)
+    faults: ArmFaults = dataclasses.field(default_factory=ArmFaults)
 
 
 load_scenario = Scenario.Load  # (*, filename=None, data=None) -> Scenario
@@ -106,7 +110,8 @@ class Setup:
 def _camera_config(scenario):
     return frame_camera_config(name="wrist", image_size=scenario.image_size,
                                fov_y_deg=scenario.fov_y_deg,
-                               base_frame="viper850::camera_optical", z_far=3.0)
+                               base_frame="viper850::camera_optical", z_far=3.0,
+                               renderer=scenario.renderer)
 
 
 def resolve(scenario):
@@ -117,6 +122,7 @@ def resolve(scenario):
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
     scenario.occlusion.Validate("occlusion", len(TARGET_POINTS_O))
     scenario.camera_mount.Validate("camera_mount")
+    scenario.faults.Validate("faults", len(TARGET_POINTS_O))
     if not isinstance(scenario.target, Fixed):
         check_arm_target_path("target", scenario.target, X_WO=X_WO, X_CdO=X_CdO,
                               duration=scenario.duration, q_initial=q,
@@ -142,8 +148,9 @@ def build(scenario, *, meshcat=None, taught=None):
     """Returns the BuiltLoop of ``scenario`` (its ``setup.taught`` the goal taught).
 
     The diagram exports ExportLoopOutputs' outputs (``X_CO`` from the arm's q,
-    ``image_points`` = the detected disks) and ``q`` (measured),
-    ``velocity_command``, ``manipulability``.
+    ``image_points`` = the detected disks, as faulted) and ``q`` (measured),
+    ``velocity_command``, ``manipulability``; with a measurement fault also
+    ``true_image_points`` (the detector's, before it; ``dropped`` with a dropout).
 
     Args:
         scenario: a Scenario.
@@ -169,6 +176,10 @@ def build(scenario, *, meshcat=None, taught=None):
     sensor, _, measurements = AddDiskCamera(
         builder, config=setup.camera_config, camera=setup.camera, plant=station.plant,
         scene_graph=station.scene_graph)
+    measurements, fault_outputs = AddArmFaults(
+        builder, faults=scenario.faults, measurements=measurements, period=scenario.period,
+        camera=setup.camera, scene_graph=station.scene_graph, X_WO=setup.X_WO,
+        X_CdO=setup.X_CdO, p_OP=TARGET_POINTS_O, radius=TARGET_DISK_RADIUS)
     X_WC = sensor.GetOutputPort("body_pose_in_world")
     X_CO = AddTrueTargetPose(builder, X_WC=X_WC, target=target, station=station)
     scheme, law = AddServoScheme(builder, settings=scenario, goal=goal,
@@ -194,7 +205,8 @@ def build(scenario, *, meshcat=None, taught=None):
     ExportLoopOutputs(builder, scheme=scheme, law=law, measurements=measurements,
                       X_CO=X_CO, X_WC=X_WC,
                       command_scale=mapper.GetOutputPort("command_scale"), extra={
-                          **(target.extra if target else {}), "q": station.position,
+                          **(target.extra if target else {}), **fault_outputs,
+                          "q": station.position,
                           "limited_joint": mapper.GetOutputPort("limited_joint"),
                           "velocity_command": mapper.GetOutputPort("velocity_command"),
                           **({"joint_margins": mapper.GetOutputPort("joint_margins")}
@@ -256,8 +268,10 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
     the summary's pose error compares the camera pose from the plant's final q
     with X_CO_desired."""
     built = built or build(scenario)
+    # A missed disk is a lost sample the law rides through (zero twist), not an end.
     run = run_built_loop(built, scenario, simulator_hook=simulator_hook,
-                         stop_when_lost=stop_when_lost)
+                         stop_when_lost=stop_when_lost,
+                         ride_through_lost=scenario.faults.dropout_probability > 0.0)
     trace = run.trace
     q = trace[[f"q{i}" for i in range(1, 7)]]
     q_final = q[-1] if len(q) else np.full(6, np.nan)
@@ -274,7 +288,7 @@ def simulate(scenario, *, built=None, simulator_hook=None, stop_when_lost=True):
         "final_pose_error_deg": math.degrees(float(dtheta)),
         "q_final": [float(v) for v in q_final],
         "q_desired": None if q_desired is None else [float(v) for v in q_desired],
-        **_mount_error(built.setup.camera_mount),
+        **_mount_error(built.setup.camera_mount), **fault_summary(scenario.faults, trace),
     }
     return RunResult(trace, summary)
 

@@ -135,14 +135,24 @@ def resolve(scenario):
     scenario.occlusion.Validate("occlusion", len(p_OP))
     check_target_points("target_points", p_OP, scenario.scheme)
     camera = scenario.camera.Build()
-    X_CO_initial = check_transform("X_CO_initial", scenario.X_CO_initial)
     X_CdO = check_transform("X_CO_desired", scenario.X_CO_desired)
-    X_WC_initial = check_transform("X_WC_initial", scenario.X_WC_initial)
-    check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), p_OP, camera)
     check_points_visible("X_CO_desired", X_CdO.GetAsMatrix4(), p_OP, camera)
-    check_scheme_views(scenario.scheme, p_OP, X_CdO.GetAsMatrix4(),
+    return resolve_start(scenario, Setup(p_OP, None, X_CdO, None, camera))
+
+
+def resolve_start(scenario, setup):
+    """The start's part of ``resolve``: checks X_CO_initial and X_WC_initial
+    against ``setup``, resolved from a scenario that differs from this one at
+    most in those two fields (what a batch of starts shares is checked once).
+    Returns ``setup`` with this scenario's start."""
+    X_CO_initial = check_transform("X_CO_initial", scenario.X_CO_initial)
+    X_WC_initial = check_transform("X_WC_initial", scenario.X_WC_initial)
+    check_points_visible("X_CO_initial", X_CO_initial.GetAsMatrix4(), setup.p_OP,
+                         setup.camera)
+    check_scheme_views(scenario.scheme, setup.p_OP, setup.X_CdO.GetAsMatrix4(),
                        X_CO_initial.GetAsMatrix4())
-    return Setup(p_OP, X_CO_initial, X_CdO, X_WC_initial, camera)
+    return dataclasses.replace(setup, X_CO_initial=X_CO_initial,
+                               X_WC_initial=X_WC_initial)
 
 
 def build(scenario, *, meshcat=None):

@@ -111,11 +111,14 @@ class PinholeCamera:
         covers −0.5 ≤ u ≤ width − 0.5 and −0.5 ≤ v ≤ height − 0.5.
         """
         xy = np.asarray(xy, dtype=float)
-        x, y = xy[..., 0], xy[..., 1]
         # The borders in normalised coordinates, so that no point needs mapping.
-        return (
-            (x >= (-0.5 - self.center_x) / self.focal_x)
-            & (x <= (self.width - 0.5 - self.center_x) / self.focal_x)
-            & (y >= (-0.5 - self.center_y) / self.focal_y)
-            & (y <= (self.height - 0.5 - self.center_y) / self.focal_y)
-        )
+        x_min = (-0.5 - self.center_x) / self.focal_x
+        x_max = (self.width - 0.5 - self.center_x) / self.focal_x
+        y_min = (-0.5 - self.center_y) / self.focal_y
+        y_max = (self.height - 0.5 - self.center_y) / self.focal_y
+        if xy.ndim == 2 and len(xy) <= 32:  # A target's points, every period:
+            # in floats, which is faster than numpy for so few.
+            return np.array([x_min <= x <= x_max and y_min <= y <= y_max
+                             for x, y in xy.tolist()], dtype=bool)
+        x, y = xy[..., 0], xy[..., 1]
+        return (x >= x_min) & (x <= x_max) & (y >= y_min) & (y <= y_max)

@@ -85,6 +85,14 @@ def run_command(args):
     return EXIT_CODES.get(status, 0)
 
 
+def sweep_command(args):
+    from drake_vs.campaigns.sweep import sweep
+
+    with _sigterm_as_interrupt():
+        return sweep(args.campaign, args.out, backend=args.backend, workers=args.workers,
+                     scheduler=args.scheduler, fmt=args.format)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="drake-vs", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -96,12 +104,21 @@ def main(argv=None):
     run.add_argument("--max-wall-s", type=float, metavar="SECONDS",
                      help="end the run after this wall-clock time (status "
                           "max_wall_time; overrides the scenario's max_wall_s)")
+    sweep = commands.add_parser("sweep", help="run a campaign YAML (many runs) into "
+                                              "DIR/rows.csv; rerun to resume")
+    sweep.add_argument("campaign", help="campaign YAML (see campaigns/)")
+    sweep.add_argument("--out", required=True, help="output folder (created if missing)")
+    sweep.add_argument("--backend", default="process", help="serial, process or dask")
+    sweep.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running dask scheduler (else a LocalCluster)")
+    sweep.add_argument("--format", default="csv", help="csv (or parquet, with pyarrow)")
     args = parser.parse_args(argv)
     # Drake's INFO lines (Meshcat's "listening on …") would make a refusal two
     # lines on stderr; a live run prints the Meshcat URL itself.
     logging.getLogger("drake").setLevel(logging.WARNING)
     try:
-        return run_command(args)
+        return (sweep_command if args.command == "sweep" else run_command)(args)
     except (ValueError, FileNotFoundError) as e:
         print(f"drake-vs: error: {e}", file=sys.stderr)
         return 2

@@ -89,6 +89,13 @@ def _angle_functions(theta):
     return sinc, mcosc, msinc
 
 
+def angle_functions(theta):
+    """sin(θ)/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³ of angles θ (...,), stable at
+    θ → 0: the coefficients of W and W² in exp([w]×) (Rodrigues) and in the
+    translation matrix of ``se3_exp``, for code that writes those products out."""
+    return _angle_functions(theta)
+
+
 def rotation_from_theta_u(theta_u):
     """Returns R = exp([θu]×) (Rodrigues) for θu of shape (..., 3)."""
     w = np.asarray(theta_u, dtype=float)
@@ -277,12 +284,12 @@ def _se3_exp_single(xi):
     cos = 1.0 - mcosc * theta2
     xy, xz, yz = x * y, x * z, y * z
     w_dot_v = x * vx + y * vy + z * vz
-    return np.array([
-        [cos + mcosc * x * x, mcosc * xy - sinc * z, mcosc * xz + sinc * y,
-         sinc * vx + mcosc * (y * vz - z * vy) + msinc * x * w_dot_v],
-        [mcosc * xy + sinc * z, cos + mcosc * y * y, mcosc * yz - sinc * x,
-         sinc * vy + mcosc * (z * vx - x * vz) + msinc * y * w_dot_v],
-        [mcosc * xz - sinc * y, mcosc * yz + sinc * x, cos + mcosc * z * z,
-         sinc * vz + mcosc * (x * vy - y * vx) + msinc * z * w_dot_v],
-        [0.0, 0.0, 0.0, 1.0],
-    ])
+    return np.array([  # Row-major, flat: numpy converts one flat list fastest.
+        cos + mcosc * x * x, mcosc * xy - sinc * z, mcosc * xz + sinc * y,
+        sinc * vx + mcosc * (y * vz - z * vy) + msinc * x * w_dot_v,
+        mcosc * xy + sinc * z, cos + mcosc * y * y, mcosc * yz - sinc * x,
+        sinc * vy + mcosc * (z * vx - x * vz) + msinc * y * w_dot_v,
+        mcosc * xz - sinc * y, mcosc * yz + sinc * x, cos + mcosc * z * z,
+        sinc * vz + mcosc * (x * vy - y * vx) + msinc * z * w_dot_v,
+        0.0, 0.0, 0.0, 1.0,
+    ]).reshape(4, 4)

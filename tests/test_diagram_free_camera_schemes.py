@@ -30,7 +30,9 @@ ENDS = {"free_camera_rot180_current.yaml": "diverged",
         "free_camera_tracking_constant_velocity.yaml": "tracking",
         "free_camera_tracking_sinusoid.yaml": "tracking",
         "free_camera_tracking_occluded.yaml": "tracking",
-        "free_camera_target_leaves_image.yaml": "features_lost"}
+        "free_camera_target_leaves_image.yaml": "features_lost",
+        # Fig. 34.6: L̂ = L_e attracted to e ≠ 0 with v = 0 (34.2.4).
+        "free_camera_fig34_6_local_minimum.yaml": "local_minimum"}
 
 
 def _run(name, **changes):

@@ -1,7 +1,8 @@
 """The runner's end-of-run rules on a diagram of constant outputs, whose every
 sample is known: a lost feature's ‖e‖ is unknown (NaN, not 0) and the message
 names it, a twist too large to execute diverges, a joint held at its limit with a
-stalled ‖e‖ ends with ``joint_limit`` after exactly the window, and the
+stalled ‖e‖ ends with ``joint_limit`` after exactly the window, a stalled ‖e‖
+with ‖v‖/(λ‖e‖) below the threshold ends with ``local_minimum``, and the
 wall-clock limit ends a run with ``max_wall_time``."""
 
 import math
@@ -16,7 +17,7 @@ from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 from drake_vs.camera_model import PinholeCamera
 from drake_vs.control.status import ServoStatus
 from drake_vs.loops import RunStatus, run_servo_loop
-from drake_vs.loops.stall import JointLimitStop
+from drake_vs.loops.stall import JointLimitStop, LocalMinimumStop
 
 S_STAR = np.array([0.1, 0.1, -0.1, 0.1, -0.1, -0.1, 0.1, -0.1])
 CAMERA = PinholeCamera(width=320, height=240, focal_x=300.0, focal_y=300.0,
@@ -24,7 +25,7 @@ CAMERA = PinholeCamera(width=320, height=240, focal_x=300.0, focal_y=300.0,
 
 
 def _constant_loop(*, s, status=ServoStatus.OK, twist=np.zeros(6), visibility=None,
-                   limited_joint=None):
+                   limited_joint=None, gain=None):
     """A 'loop' whose outputs are constants: e = s − s* (NaN entries zeroed, as
     the law does), Z = 0.5 m, X_CO the identity."""
     builder = DiagramBuilder()
@@ -37,6 +38,8 @@ def _constant_loop(*, s, status=ServoStatus.OK, twist=np.zeros(6), visibility=No
     if limited_joint is not None:
         vectors["limited_joint"] = [float(limited_joint)]
         vectors["command_scale"] = [0.0]
+    if gain is not None:
+        vectors["gain"] = [gain]
     for name, value in vectors.items():
         source = builder.AddNamedSystem(name, ConstantVectorSource(np.asarray(value)))
         builder.ExportOutput(source.get_output_port(), name)
@@ -101,3 +104,50 @@ def test_the_wall_clock_limit_ends_the_run_with_its_own_status():
     assert run.status == RunStatus.MAX_WALL_TIME
     assert run.message == "the wall-clock limit max_wall_s = 0.2 s"
     assert 1 <= len(run.trace) < 10**6
+
+
+@pytest.mark.parametrize("window", [1, 5, 20])
+def test_a_stalled_error_with_a_vanishing_twist_ends_at_a_local_minimum(window):
+    # ‖e‖ = √8 · 0.05 constant, ‖v‖ = 1e-5, λ = 0.5: ‖v‖/(λ‖e‖) = 1.4e-4 < 1e-3.
+    stop = LocalMinimumStop(window_steps=window)
+    twist = np.array([1e-5, 0, 0, 0, 0, 0])
+    run = _run(_constant_loop(s=S_STAR + 0.05, twist=twist, gain=0.5),
+               local_minimum=stop, stop_error=1e-6)
+    assert run.status == RunStatus.LOCAL_MINIMUM and len(run.trace) == window + 1
+    assert run.message.startswith("‖e‖ = 0.141 stalled from t = ")
+
+
+@pytest.mark.parametrize("twist_x, gain, stop_error, expected", [
+    (1e-3, 0.5, 1e-6, RunStatus.MAX_STEPS),  # Ratio 1.4e-2: a slow descent, not zero.
+    (1e-5, 0.5, 1.0, RunStatus.MAX_STEPS),  # ‖e‖ below the stop threshold.
+    (1e-5, None, 1e-6, RunStatus.MAX_STEPS),  # No gain output: no λ, no test.
+    (0.0, 0.5, 1e-6, RunStatus.LOCAL_MINIMUM),
+])
+def test_the_local_minimum_needs_all_three_conditions(twist_x, gain, stop_error,
+                                                      expected):
+    run = _run(_constant_loop(s=S_STAR + 0.05, twist=np.array([twist_x, 0, 0, 0, 0, 0]),
+                              gain=gain),
+               local_minimum=LocalMinimumStop(window_steps=5), stop_error=stop_error)
+    assert run.status == expected
+
+
+def test_a_tracking_run_or_a_disabled_stop_never_ends_at_a_local_minimum():
+    loop = _constant_loop(s=S_STAR + 0.05, twist=np.zeros(6), gain=0.5)
+    off = LocalMinimumStop(window_steps=5, max_descent_ratio=0.0)
+    assert _run(loop, local_minimum=off).status == RunStatus.MAX_STEPS
+    assert _run(loop, local_minimum=LocalMinimumStop(window_steps=5),
+                tracking=True).status == RunStatus.TRACKING
+
+
+def test_a_run_riding_through_lost_samples_ends_when_they_stay_lost():
+    # Every sample lost: the run goes on for max_lost_steps samples in a row,
+    # then ends features_lost at the next one.
+    loop = _constant_loop(s=S_STAR + 0.05, status=ServoStatus.FEATURES_LOST,
+                          visibility=[1.0, 0.0, 1.0, 1.0])
+    run = _run(loop, ride_through_lost=True, max_lost_steps=7)
+    assert run.status == RunStatus.FEATURES_LOST and len(run.trace) == 8
+    assert run.message == "features lost at t = 0.280 s: target points [1] not visible"
+    # Fewer samples than that: the run ends max_steps, not features_lost.
+    run = _run(loop, ride_through_lost=True, max_lost_steps=7, max_steps=5)
+    assert run.status == RunStatus.MAX_STEPS and len(run.trace) == 5
+    assert _run(loop).status == RunStatus.FEATURES_LOST and len(_run(loop).trace) == 1

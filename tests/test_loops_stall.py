@@ -1,12 +1,18 @@
-"""The window test on ‖e‖ (``error_stalled``) against closed forms, and the
-JointLimitStop's checks."""
+"""The window test on ‖e‖ (``error_stalled``) against closed forms, the
+local-minimum test (``at_local_minimum``), and the checks of JointLimitStop and
+LocalMinimumStop."""
 
 import math
 
 import numpy as np
 import pytest
 
-from drake_vs.loops.stall import JointLimitStop, error_stalled
+from drake_vs.loops.stall import (
+    JointLimitStop,
+    LocalMinimumStop,
+    at_local_minimum,
+    error_stalled,
+)
 
 
 def test_an_exponentially_converging_error_never_stalls():
@@ -55,3 +61,41 @@ def test_bad_joint_limit_stops_are_refused_by_name(fields, name):
     with pytest.raises(ValueError, match=rf"^{name}: "):
         JointLimitStop(**fields).Validate("joint_limit")
     JointLimitStop().Validate("joint_limit")  # The defaults are valid.
+
+
+def test_an_exponential_convergence_never_reaches_a_local_minimum():
+    # ė = −λ L L⁺ e with L = L⁺⁺ of full rank: v = −λ L⁺ e, ‖v‖/(λ‖e‖) ≥ 1/σ_max(L).
+    # For four points at 0.5–2 m σ_max(L) < 5, so the ratio stays above 0.2; sampled
+    # at 25 Hz with λ = 0.5 over 50 samples ‖e‖ falls by 63 %.
+    stop = LocalMinimumStop()
+    lam, T, W = 0.5, 0.04, stop.window_steps
+    e = np.exp(-lam * T * np.arange(400))
+    ratios = np.full_like(e, 0.2)
+    flags = at_local_minimum(e[W:], e[:-W], ratios[W:] * lam * e[W:], lam, 1e-6, stop)
+    assert flags.shape == (400 - W,) and not flags.any()
+
+
+def test_a_settled_error_with_no_descent_is_a_local_minimum_elementwise():
+    stop = LocalMinimumStop()
+    e_now = np.array([0.1, 0.1, 0.1, 0.1, 1e-7, 0.1])
+    e_before = np.array([0.1, 0.2, 0.1, np.nan, 1e-7, 0.1])
+    twist = np.array([1e-6, 1e-6, 1.0, 1e-6, 0.0, 0.0])
+    expected = [True, False, False, False, False, True]  # Fell 50 %; descends; too
+    # few samples; below the stop threshold 1e-6.
+    assert at_local_minimum(e_now, e_before, twist, 0.5, 1e-6, stop).tolist() == expected
+    assert at_local_minimum(0.1, 0.1, 0.0, 0.5, 1e-6, stop) is True
+    assert at_local_minimum(0.0, 0.0, 0.0, 0.5, 0.0, stop) is False  # e = 0: the goal.
+
+
+@pytest.mark.parametrize("fields, name", [
+    (dict(window_steps=0), "local_minimum.window_steps"),
+    (dict(min_decrease=1.0), "local_minimum.min_decrease"),
+    (dict(max_descent_ratio=-1.0), "local_minimum.max_descent_ratio"),
+    (dict(max_descent_ratio=math.inf), "local_minimum.max_descent_ratio"),
+    (dict(max_descent_ratio=math.nan), "local_minimum.max_descent_ratio"),
+])
+def test_bad_local_minimum_stops_are_refused_by_name(fields, name):
+    with pytest.raises(ValueError, match=rf"^{name}: "):
+        LocalMinimumStop(**fields).Validate("local_minimum")
+    LocalMinimumStop().Validate("local_minimum")
+    assert not LocalMinimumStop(max_descent_ratio=0.0).enabled

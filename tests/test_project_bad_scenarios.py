@@ -68,6 +68,7 @@ CASES = {
     "duration": ("long", NAN, -1.0),  # Also the occlusion's.
     "steady_window": ("last", INF, 0.0),
     "max_lost_s": ("1 s", NAN, -1.0),
+    "local_minimum": (1, SKIP, SKIP),  # A mapping: LocalMinimumStop's cases.
     # The target motions (target_configs) and the occlusion.
     "twist": ("fast", [NAN, 0, 0, 0, 0, 0], [20.0, 0, 0, 0, 0, 0]),  # > 10 m/s.
     "frequency_hz": ("1 Hz", INF, 0.0),
@@ -115,6 +116,13 @@ CASES = {
     "position_limit_time_constant": ("slow", INF, 0.01),  # ≤ the period.
     "joint_limit": (1, SKIP, SKIP),  # A mapping: JointLimitStop's cases.
     "camera_mount": (1, SKIP, SKIP),  # A mapping: Extrinsics' cases.
+    "renderer": (["gl"], SKIP, "opengl"),  # A string: nothing to be non-finite.
+    "faults": (1, SKIP, SKIP),  # A mapping: ArmFaults' cases.
+    # ArmFaults (feature_noise_px and noise_seed as free_camera's, above).
+    "dropout_probability": ("often", NAN, 1.0),  # 1: never a frame seen.
+    "occluded_disk": ("blue", INF, 4),  # The plate has disks 0–3.
+    "occluded_fraction": ("half", NAN, 1.0),  # All of it: lost, not biased.
+    "latency_frames": (1.5, INF, 4),
     # arm_eye_to_hand.Scenario.
     "X_WC": (3, SKIP, SKIP),  # A pose: Transform's cases.
     "X_CM_desired": (3, SKIP, SKIP),
@@ -166,6 +174,8 @@ CASES = {
     "margin_deg": ("one", NAN, 0.0),
     "window_steps": (10.5, INF, 0),
     "min_decrease": ("1%", NAN, 1.5),
+    # LocalMinimumStop (window_steps and min_decrease as JointLimitStop's).
+    "max_descent_ratio": ("small", INF, -1.0),
     # The scheme configs.
     "interaction": (3, SKIP, "median"),  # A string: nothing to be non-finite.
     "depth": ([1], SKIP, "sonar"),

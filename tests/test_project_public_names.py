@@ -17,7 +17,9 @@ MODULES_WITH_ALL = ["drake_vs.checks"] + [f"drake_vs.loops.{name}" for name in (
     "scene_checks", "yaml_checks", "stall", "estimated_interaction", "laws",
     "scheme_wiring", "image_feature_schemes", "summary", "tracking",
     "tracking_configs", "target_motion", "arm_settings", "calibration",
-    "extrinsic_configs", "probe", "robots", "wheeled_base_settings", "quadrotor_parts")]
+    "extrinsic_configs", "probe", "robots", "wheeled_base_settings", "quadrotor_parts",
+    "trace_layout", "fault_configs", "faults")] + [
+    "drake_vs.batch", "drake_vs.campaigns"]
 _NAMEDTUPLE_API = {"_fields", "_replace", "_asdict", "_make"}
 SOURCES = sorted(p for folder in ("drake_vs", "diagrams", "benchmarks", "tests")
                  for p in (REPO / folder).rglob("*.py"))

@@ -115,6 +115,8 @@ def servo_diagnostics(L_hat, L_hat_pinv, L_e=None, rcond=DEFAULT_RCOND):
     # batched helpers' per-call overhead (the same values as
     # interaction_diagnostics, padded_singular_values, motion_perceptibility).
     L_hat = np.asarray(L_hat, dtype=float)
+    if L_hat.ndim > 2:
+        return _batch_diagnostics(L_hat, L_hat_pinv, L_e, rcond)
     sv, w = np.zeros(CAMERA_DOF), 0.0
     finite = bool(np.isfinite(L_hat).all())  # LAPACK is never handed a NaN.
     if finite and L_hat.size:
@@ -133,4 +135,32 @@ def servo_diagnostics(L_hat, L_hat_pinv, L_e=None, rcond=DEFAULT_RCOND):
             scale = np.linalg.norm(L_e)
             if finite and scale > 0.0:
                 error = float(np.linalg.norm(L_hat - L_e) / scale)
+    return ServoDiagnosticsSample(sv, w, margins, valid, error)
+
+
+def _batch_diagnostics(L_hat, L_hat_pinv, L_e, rcond):
+    """``servo_diagnostics`` of a batch (..., k, 6) of samples: each field gets the
+    batch's leading axes, each entry the value of that sample alone."""
+    finite = np.isfinite(L_hat).all(axis=(-2, -1))
+    found = interaction_diagnostics(np.where(finite[..., None, None], L_hat, 0.0), rcond)
+    sv = np.where(finite[..., None], padded_singular_values(found.singular_values), 0.0)
+    w = np.where(finite, motion_perceptibility(found.singular_values, found.rank), 0.0)
+    batch = L_hat.shape[:-2]
+    margins, valid, error = np.zeros(batch + (2,)), np.zeros(batch), np.zeros(batch)
+    if L_e is not None:
+        L_hat_pinv = np.asarray(L_hat_pinv, dtype=float)
+        L_e = np.broadcast_to(np.asarray(L_e, dtype=float), L_hat.shape)
+        ok = np.isfinite(L_hat_pinv).all(axis=(-2, -1)) & np.isfinite(L_e).all(axis=(-2, -1))
+        zero = np.zeros_like(L_e)
+        found = stability_margins(np.where(ok[..., None, None], L_hat_pinv, 0.0),
+                                  np.where(ok[..., None, None], L_e, zero))
+        margins = np.where(ok[..., None], np.stack([found["local"], found["global_"]],
+                                                   axis=-1), 0.0)
+        valid = ok.astype(float)
+        scale = np.linalg.norm(np.where(ok[..., None, None], L_e, zero), axis=(-2, -1))
+        usable = ok & finite & (scale > 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.linalg.norm(np.where(usable[..., None, None], L_hat - L_e, zero),
+                                   axis=(-2, -1)) / scale
+        error = np.where(usable, ratio, 0.0)
     return ServoDiagnosticsSample(sv, w, margins, valid, error)

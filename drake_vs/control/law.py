@@ -63,8 +63,11 @@ def pseudo_inverse(L, rcond=DEFAULT_RCOND):
         rank = int(np.count_nonzero(sv > rcond * sv[0]))
         return (Vt[:rank].T / sv[:rank]) @ U[:, :rank].T, rank, sv
     keep = sv > rcond * sv[..., :1]
-    inv_sv = np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)
-    L_pinv = np.swapaxes(Vt, -1, -2) @ (inv_sv[..., :, None] * np.swapaxes(U, -1, -2))
+    # V Σ⁻¹ Uᵀ with the unbatched path's operations (columns of V divided by σ),
+    # so that each entry of a batch gets that path's bits.
+    scaled_V = np.where(keep[..., None, :], np.swapaxes(Vt, -1, -2)
+                        / np.where(keep, sv, 1.0)[..., None, :], 0.0)
+    L_pinv = scaled_V @ np.swapaxes(U, -1, -2)
     return L_pinv, np.count_nonzero(keep, axis=-1), sv
 
 
@@ -135,6 +138,8 @@ def adaptive_gain_value(x, gain_at_zero, gain_at_infinity, slope_at_zero):
     keep them as a numeric parameter). As ViSP's initStandard, the exponent's
     rate λ'0/(λ0 − λ∞) is 0 when λ0 − λ∞ ≤ machine ε, so λ0 = λ∞ gives λ∞
     exactly, whatever x (inf included)."""
+    if any(np.ndim(p) for p in (gain_at_zero, gain_at_infinity, slope_at_zero)):
+        return _adaptive_gain_values(x, gain_at_zero, gain_at_infinity, slope_at_zero)
     a = gain_at_zero - gain_at_infinity
     rate = 0.0 if abs(a) <= sys.float_info.epsilon else slope_at_zero / a
     if np.ndim(x) == 0:
@@ -143,6 +148,20 @@ def adaptive_gain_value(x, gain_at_zero, gain_at_infinity, slope_at_zero):
     x = np.asarray(x, dtype=float)
     return np.full(x.shape, a + gain_at_infinity) if rate == 0.0 else (
         a * np.exp(-rate * x) + gain_at_infinity)
+
+
+def _adaptive_gain_values(x, gain_at_zero, gain_at_infinity, slope_at_zero):
+    """``adaptive_gain_value`` with one set of numbers per batch entry (arrays that
+    broadcast with x): the same λ, entry by entry."""
+    x, lambda_0, lambda_inf, slope = np.broadcast_arrays(
+        *(np.asarray(a, dtype=float) for a in (x, gain_at_zero, gain_at_infinity,
+                                               slope_at_zero)))
+    a = lambda_0 - lambda_inf
+    constant = np.abs(a) <= sys.float_info.epsilon
+    rate = np.where(constant, 0.0, slope / np.where(constant, 1.0, a))
+    with np.errstate(invalid="ignore"):  # 0·inf where constant: not used.
+        varying = a * np.exp(-rate * x) + lambda_inf
+    return np.where(constant, a + lambda_inf, varying)
 
 
 def check_gain(name, gain):

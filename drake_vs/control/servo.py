@@ -44,10 +44,15 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
         SINGULAR): that is what the pseudo-inverse is for, and the chapter's
         L̂ = (L_e + L_e*)/2 at a 90° rotation is such a case.
     """
+    if np.ndim(s) > 1:
+        return _servo_steps(s, s_star, L_pinv, gain, visible, condition_number,
+                            convergence_threshold, max_condition_number,
+                            error_time_derivative)
     e = np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float)
     squared_norm = float(e @ e)  # Not finite exactly when some entry of e is not.
     if not math.isfinite(squared_norm) or (
-            visible is not None and not np.min(visible) >= 0.5):  # NaN: not visible.
+            visible is not None
+            and not np.asarray(visible).min() >= 0.5):  # NaN: not visible.
         return ServoCommand(
             np.zeros(6), np.where(np.isfinite(e), e, 0.0), ServoStatus.FEATURES_LOST)
     v = servo_velocity(L_pinv, e, gain)
@@ -60,3 +65,33 @@ def servo_step(s, s_star, L_pinv, gain, *, visible=None, condition_number=None,
     if condition_number is not None and not (condition_number <= max_condition_number):
         return ServoCommand(v, e, ServoStatus.SINGULAR)
     return ServoCommand(v, e, ServoStatus.OK)
+
+
+def _servo_steps(s, s_star, L_pinv, gain, visible, condition_number,
+                 convergence_threshold, max_condition_number, error_time_derivative):
+    """``servo_step`` of a batch (..., k) of samples, each as the single step
+    decides it; the status is an int array of ServoStatus codes. ``gain``,
+    ``condition_number`` and ``convergence_threshold`` are a number or one per
+    sample."""
+    e = np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float)
+    with np.errstate(invalid="ignore", over="ignore"):
+        squared_norm = np.sum(e * e, axis=-1)
+    lost = ~np.isfinite(squared_norm)
+    if visible is not None:
+        lost |= ~(np.min(visible, axis=-1) >= 0.5)  # NaN: not visible.
+    finite_e = np.where(np.isfinite(e), e, 0.0)
+    L_pinv = np.asarray(L_pinv, dtype=float)
+    gain = np.where(lost, 1.0, np.broadcast_to(gain, lost.shape))
+    with np.errstate(invalid="ignore", over="ignore"):
+        v = servo_velocity(L_pinv, finite_e, gain)
+        if error_time_derivative is not None:
+            v = v - (L_pinv @ np.asarray(error_time_derivative, dtype=float)[..., None])[..., 0]
+        bad_twist = ~lost & ~np.isfinite(np.sum(v * v, axis=-1))
+    status = np.full(lost.shape, int(ServoStatus.OK))
+    if condition_number is not None:
+        status[~(np.asarray(condition_number) <= max_condition_number)] = ServoStatus.SINGULAR
+    status[np.sqrt(squared_norm) < convergence_threshold] = ServoStatus.CONVERGED
+    status[bad_twist] = ServoStatus.SINGULAR
+    status[lost] = ServoStatus.FEATURES_LOST
+    v[lost | bad_twist] = 0.0
+    return ServoCommand(v, np.where(lost[..., None], finite_e, e), status)

@@ -26,10 +26,14 @@ def project_points(X_CO, p_OP):
     """
     X_CO = np.asarray(X_CO, dtype=float)
     p_OP = np.asarray(p_OP, dtype=float)
-    p_CP = p_OP @ np.swapaxes(X_CO[..., :3, :3], -1, -2) + X_CO[..., None, :3, 3]
-    Z = p_CP[..., 2]
-    if Z.ndim == 1 and Z.min() > 0.0:  # Unbatched, all in front: the common case.
-        return (p_CP[:, :2] / Z[:, None]).ravel(), Z
+    if X_CO.ndim == 2:  # Unbatched: the same products, without the batch indexing.
+        p_CP = p_OP @ X_CO[:3, :3].T + X_CO[:3, 3]
+        Z = p_CP[:, 2]
+        if Z.min() > 0.0:  # All in front: the common case.
+            return (p_CP[:, :2] / Z[:, None]).ravel(), Z
+    else:
+        p_CP = p_OP @ np.swapaxes(X_CO[..., :3, :3], -1, -2) + X_CO[..., None, :3, 3]
+        Z = p_CP[..., 2]
     in_front = Z > 0.0
     safe_Z = np.where(in_front, Z, 1.0)
     xy = np.where(in_front[..., None], p_CP[..., :2] / safe_Z[..., None], 0.0)
@@ -51,12 +55,12 @@ def point_interaction_matrix(s, Z):
         n = s.size // 2
         depths = [float(Z)] * n if np.ndim(Z) == 0 else np.asarray(Z, dtype=float).tolist()
         values = s.tolist()
-        rows = []
+        entries = []  # Row-major, flat: numpy converts one flat list fastest.
         for i in range(n):
             x, y, iz = values[2 * i], values[2 * i + 1], 1.0 / depths[i]
-            rows.append((-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y))
-            rows.append((0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x))
-        return np.array(rows)
+            entries += (-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y,
+                        0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x)
+        return np.array(entries).reshape(2 * n, 6)
     xy = s.reshape(s.shape[:-1] + (-1, 2))
     x = xy[..., 0]
     y = xy[..., 1]

@@ -12,6 +12,8 @@ twist into motion (``AddFreeCamera``, ``AddEyeInHandArm``); a moving target
 from drake_vs.loops import scheme_configs
 from drake_vs.loops.built import BuiltLoop
 from drake_vs.loops.compose import AddServoScheme, ExportLoopOutputs
+from drake_vs.loops.fault_configs import ArmFaults
+from drake_vs.loops.faults import AddArmFaults
 from drake_vs.loops.laws import add_servo_law
 from drake_vs.loops.outputs import OUTPUT_FILES, run_and_write
 from drake_vs.loops.ports import Goal, Measurements, SchemePorts
@@ -32,6 +34,7 @@ from drake_vs.loops.summary import RunResult, summarize_run
 from drake_vs.loops.target_motion import AddTargetMotion, TargetMotionPorts
 
 __all__ = [
+    "AddArmFaults",
     "AddDiskCamera",
     "AddEyeInHandArm",
     "AddEyeToHandArm",
@@ -39,6 +42,7 @@ __all__ = [
     "AddPointSensor",
     "AddServoScheme",
     "AddTargetMotion",
+    "ArmFaults",
     "BuiltLoop",
     "EXIT_CODES",
     "ExportLoopOutputs",

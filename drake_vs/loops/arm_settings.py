@@ -17,6 +17,7 @@ from drake_vs.scenes.arm import (
     VIPER850_Q_READY,
 )
 from drake_vs.scenes.arm_station import ARM_DYNAMICS, PdGains
+from drake_vs.scenes.rgbd_camera import resolve_renderer
 
 __all__ = ["ArmSettings"]
 
@@ -38,7 +39,11 @@ class ArmSettings(ServoSettings):
     ``damping``, ``singular_threshold`` and ``position_limit_time_constant`` (in
     (period, 10 s]) are the JointSpaceMapper's. ``joint_limit`` (a
     JointLimitStop) says when a joint held at its limit ends the run with
-    ``joint_limit``.
+    ``joint_limit``. ``renderer`` draws the camera (wrist or
+    fixed): "vtk" (RenderEngineVtk, headless), "gl" (RenderEngineGl: refused
+    where no X display works) or "auto" (gl where one works, else vtk). One
+    process renders with one of them: VTK then GL in the same process ends it
+    with an X error.
     """
 
     gain: float = 3.0
@@ -58,11 +63,13 @@ class ArmSettings(ServoSettings):
     singular_threshold: float = 0.0
     position_limit_time_constant: float = 0.1
     joint_limit: JointLimitStop = dataclasses.field(default_factory=JointLimitStop)
+    renderer: str = "vtk"
 
     def ValidateArmSettings(self, diagram_name):
         """Checks ServoSettings' fields and these; returns q_initial (6,)."""
         self.ValidateServoSettings(diagram_name)
         self.joint_limit.Validate("joint_limit")
+        resolve_renderer("renderer", self.renderer)
         check_fov_y_deg("fov_y_deg", self.fov_y_deg)
         # time_step ≥ 0.1 ms: the plant costs ~0.1 wall s per simulated s at 2 ms
         # and ~1 s at 0.1 ms (measured, 2 cores), so ~10 s at 0.01 ms, for what

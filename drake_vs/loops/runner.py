@@ -13,8 +13,15 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_vs.control.status import ServoStatus
-from drake_vs.loops.stall import error_stalled
+from drake_vs.loops.stall import at_local_minimum, error_stalled
 from drake_vs.loops.status import RunStatus
+from drake_vs.loops.trace_layout import (
+    OPTIONAL_RECORDED,
+    READ_WITH_MEASUREMENTS,
+    RECORDED_PORTS,
+    pixel_error_rms,
+    trace_columns,
+)
 from drake_vs.reporting.trace import Trace
 from drake_vs.spatial import theta_u_from_rotation
 
@@ -28,44 +35,6 @@ __all__ = [
     "trace_columns",
 ]
 
-RECORDED_PORTS = ("camera_twist", "status", "error", "features", "X_CO",
-                  "image_points", "depths")
-
-# Outputs recorded when a diagram exports them, each with its trace columns: the
-# switching scheme's active law, the law's gain λ (and an LQG law's count of
-# gain solves), the robot's ``command_scale``
-# (1 as commanded, below 1 clipped, 0 not executed), an arm's ``limited_joint``
-# (1 + the joint held at a limit, 0 none), a numerical L̂'s ``probing`` flag, a
-# tracking law's ‖∂ê/∂t‖ and a moving target's pose (p_WO, θu_WO), the direct
-# joint law's margins (34.39/34.40: λ_min of the symmetric part, min Re λ), a
-# quadrotor's tilt, and
-# the diagnostics of L̂ (34.5.1; ServoDiagnostics): its singular values, the
-# motion perceptibility, the positivity margins of (34.14) and (34.13), whether
-# those were computed (the true L_e known), and ‖L̂ − L_e‖_F / ‖L_e‖_F.
-OPTIONAL_RECORDED = {
-    "active_law": ["active_law"],
-    "gain": ["gain"],
-    "gain_solves": ["gain_solves"],
-    "command_scale": ["command_scale"],
-    "limited_joint": ["limited_joint"],
-    "probing": ["probing"],
-    "singular_values": [f"sigma{i}" for i in range(1, 7)],
-    "perceptibility": ["perceptibility"],
-    "stability_margins": ["margin_34_14", "margin_34_13"],
-    "margins_valid": ["margins_valid"],
-    "interaction_error": ["interaction_error"],
-    "error_rate_norm": ["error_rate_norm"],
-    "joint_margins": ["joint_margin_sym", "joint_margin_eig"],
-    "tilt_deg": ["tilt_deg"],
-    "target_pose": ["X_WO_x", "X_WO_y", "X_WO_z", "X_WO_tux", "X_WO_tuy", "X_WO_tuz"],
-    "base_pose": ["base_x", "base_y", "base_theta", "base_pan"],  # A wheeled base's state.
-}
-# Of these, the ones computed from the measurements at t_k, read with them before
-# the controller's update (after it, the robot's new state would make the sensor
-# and L̂ be computed again).
-_READ_WITH_MEASUREMENTS = {"singular_values", "perceptibility", "stability_margins",
-                           "margins_valid", "interaction_error", "error_rate_norm"}
-
 
 @dataclasses.dataclass
 class ServoRun:
@@ -77,36 +46,10 @@ class ServoRun:
     message: str | None = None
 
 
-def trace_columns(num_features, num_points, num_positions=0, optional=(),
-                  true_pixels=False):
-    """The trace's columns: ViSP's row layout, then status, conditioning (NaN for
-    a law without an L̂), the target points in pixels (u_i, v_i), their depths,
-    the RMS pixel error, for an arm its joint positions q1 … qn, and the optional
-    scalars present (OPTIONAL_RECORDED), and with ``true_pixels`` the RMS pixel
-    error of the exact projection where the measurements are noisy."""
-    return (
-        ["k", "t", "vx", "vy", "vz", "wx", "wy", "wz", "e_norm",
-         "X_CO_x", "X_CO_y", "X_CO_z", "X_CO_tux", "X_CO_tuy", "X_CO_tuz"]
-        + [f"s{i}" for i in range(num_features)]
-        + ["status", "condition_number"]
-        + [f"{c}{i}" for i in range(num_points) for c in ("u", "v")]
-        + [f"Z{i}" for i in range(num_points)]
-        + ["pixel_error_rms"]
-        + [f"q{i + 1}" for i in range(num_positions)]
-        + list(optional)
-        + (["true_pixel_error_rms"] if true_pixels else [])
-    )
-
-
-def pixel_error_rms(pixels, desired_pixels):
-    """√(mean_i ‖p_i − p*_i‖²) over the points (the last-but-one axis) [px]."""
-    d = np.asarray(pixels, dtype=float) - np.asarray(desired_pixels, dtype=float)
-    return np.sqrt(np.mean(np.sum(d * d, axis=-1), axis=-1))
-
-
 def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_pixels,
                    stop_when_lost=True, simulator_hook=None, joint_limit=None,
-                   max_wall_s=math.inf, tracking=False, max_lost_steps=0):
+                   max_wall_s=math.inf, tracking=False, max_lost_steps=0,
+                   local_minimum=None, stop_error=0.0, ride_through_lost=False):
     """Advances ``diagram`` one control period at a time and records each sample.
 
     Row k holds the diagram at t_k = k · period: the pose after k periods and the
@@ -120,7 +63,9 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     depth exceeds ``depth_limit`` (``diverged``, the message saying which), when
     a diagram with a ``limited_joint`` output reports a joint held at its limit
     while ‖e‖ stalls over ``joint_limit``'s window (a JointLimitStop:
-    ``joint_limit``), after ``max_wall_s`` seconds of wall-clock time
+    ``joint_limit``), when ‖e‖ ≥ ``stop_error`` stalls while ‖v‖/(λ‖e‖) is
+    small (a LocalMinimumStop, for a diagram with a ``gain`` output:
+    ``local_minimum``), after ``max_wall_s`` seconds of wall-clock time
     (``max_wall_time``) or after ``max_steps`` samples (``max_steps``). With
     ``stop_when_lost=False`` a run goes on after
     FEATURES_LOST (its outcome is then ``features_lost`` if the last sample had
@@ -128,7 +73,10 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     (a moving target followed for max_steps samples) goes on through lost
     features for up to ``max_lost_steps`` samples in a row (``features_lost``
     beyond, or if the last sample lost them) and ends ``tracking`` when it has
-    run all its samples. Whatever stops it
+    run all its samples; ``ride_through_lost`` gives a run that is not a tracking
+    run the same tolerance of lost samples (a detector that misses a disk now
+    and then), and such a run whose samples run out on a missed frame ends
+    ``max_steps``. Whatever stops it
     — the simulator raising (``simulation_failed``, with its message) or a
     KeyboardInterrupt (``interrupted``) included — it returns the samples
     recorded until then; a sample cut short is dropped.
@@ -159,11 +107,14 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
                              f"got {optional_port.size()}")
     optional = [column for p in optional_ports for column in OPTIONAL_RECORDED[p.get_name()]]
     limited = optional.index("limited_joint") if "limited_joint" in optional else None
+    gain_column = optional.index("gain") if "gain" in optional else None
+    if tracking or local_minimum is None or not local_minimum.enabled:
+        gain_column = None
     offsets = np.cumsum([0] + [p.size() for p in optional_ports])
     # (port, its first column among the optional ones, its size), by when read.
     measured_ports, commanded_ports = [], []
     for optional_port, offset in zip(optional_ports, offsets):
-        (measured_ports if optional_port.get_name() in _READ_WITH_MEASUREMENTS
+        (measured_ports if optional_port.get_name() in READ_WITH_MEASUREMENTS
          else commanded_ports).append((optional_port, offset, optional_port.size()))
     true_port = (diagram.GetOutputPort("true_image_points")
                  if diagram.HasOutputPort("true_image_points") else None)
@@ -176,7 +127,7 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
     cols = np.cumsum([0, 1, 6, 1, 12, k_s, 1, 1, 2 * n, n, n_q, n_o, 2 * n if true_port else 0])
     raw = np.empty((min(max_steps, 256), cols[-1]))
     status, message, recorded, lost_in_a_row = RunStatus.MAX_STEPS, None, 0, 0
-    stop_when_lost = stop_when_lost and not tracking
+    stop_when_lost = stop_when_lost and not tracking and not ride_through_lost
     deadline = time.monotonic() + max_wall_s
     try:
         if simulator_hook is not None:
@@ -215,14 +166,15 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
             row[cols[5]] = code
             recorded = k + 1
             if code == ServoStatus.CONVERGED:
-                status = RunStatus.CONVERGED
+                status, message = RunStatus.CONVERGED, None
                 break
             if code == ServoStatus.FEATURES_LOST:
                 status = RunStatus.FEATURES_LOST
                 message = _lost_message(row[0], s, visibility.Eval(context)
                                         if visibility else None)
                 lost_in_a_row += 1
-                if stop_when_lost or (tracking and lost_in_a_row > max_lost_steps):
+                if stop_when_lost or ((tracking or ride_through_lost)
+                                      and lost_in_a_row > max_lost_steps):
                     break
                 continue
             status, message, lost_in_a_row = RunStatus.MAX_STEPS, None, 0
@@ -240,12 +192,25 @@ def run_servo_loop(diagram, *, period, max_steps, camera, depth_limit, desired_p
                                f"‖e‖ fell by less than {joint_limit.min_decrease:.0%} "
                                f"over {joint_limit.window_steps} steps")
                     break
+            if gain_column is not None and k >= local_minimum.window_steps and (
+                    at_local_minimum(row[cols[2]], raw[k - local_minimum.window_steps,
+                                                       cols[2]],
+                                     math.sqrt(v @ v), row[cols[10] + gain_column],
+                                     stop_error, local_minimum)):
+                status = RunStatus.LOCAL_MINIMUM
+                message = (f"‖e‖ = {row[cols[2]]:.3g} stalled from t = {row[0]:.3f} s "
+                           f"with ‖v‖/(λ‖e‖) below {local_minimum.max_descent_ratio:g}")
+                break
             if time.monotonic() > deadline:
                 status = RunStatus.MAX_WALL_TIME
                 message = f"the wall-clock limit max_wall_s = {max_wall_s:g} s"
                 break
         if tracking and status == RunStatus.MAX_STEPS:  # All its samples run.
             status = RunStatus.TRACKING
+        elif (ride_through_lost and status == RunStatus.FEATURES_LOST
+              and lost_in_a_row <= max_lost_steps):
+            # Its samples ran out on a missed frame, not on features that stayed lost.
+            status, message = RunStatus.MAX_STEPS, None
     except KeyboardInterrupt:
         status, message = RunStatus.INTERRUPTED, "interrupted (Ctrl-C or SIGTERM)"
     except Exception as e:  # The simulator's (or a system's) failure ends the run.
@@ -293,7 +258,8 @@ def _divergence(recorded, v, Z, depth_limit):
     return None
 
 
-def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True):
+def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True,
+                   ride_through_lost=False):
     """``run_servo_loop`` of a BuiltLoop with its scenario's ``settings``
     (ServoSettings: period, max_steps or a tracking run's duration, max_lost_s,
     max_wall_s): the goal's s* gives the pixel error, the BuiltLoop's
@@ -302,7 +268,9 @@ def run_built_loop(built, settings, *, simulator_hook=None, stop_when_lost=True)
     return run_servo_loop(
         built.diagram, period=settings.period, max_steps=settings.run_steps,
         camera=built.camera, depth_limit=built.depth_limit, desired_pixels=goal_pixels,
-        stop_when_lost=stop_when_lost, simulator_hook=simulator_hook,
+        stop_when_lost=stop_when_lost, ride_through_lost=ride_through_lost,
+        simulator_hook=simulator_hook,
         joint_limit=built.joint_limit, max_wall_s=settings.max_wall_s,
         tracking=settings.is_tracking_run,
-        max_lost_steps=int(round(settings.max_lost_s / settings.period)))
+        max_lost_steps=int(round(settings.max_lost_s / settings.period)),
+        local_minimum=settings.local_minimum, stop_error=settings.convergence_threshold)

@@ -20,6 +20,7 @@ from drake_vs.loops.law_configs import (
 )
 from drake_vs.control.tracking import check_integral_gain
 from drake_vs.loops.scheme_configs import SCHEME_CONFIGS, IbvsPoints, SchemeConfig
+from drake_vs.loops.stall import LocalMinimumStop
 from drake_vs.loops.target_configs import TARGET_CONFIGS, Fixed, TargetConfig
 from drake_vs.loops.tracking_configs import (
     TRACKING_CONFIGS,
@@ -82,6 +83,10 @@ class ServoSettings:
     ``steady_window`` [s]. Lost features do not end it at once: the law holds a
     zero twist, and only features lost for more than ``max_lost_s`` [s] (or at
     its last sample) end it ``features_lost``.
+
+    ``local_minimum`` (a LocalMinimumStop) says when a run that has stopped
+    converging with v → 0 away from the goal ends ``local_minimum`` (not in a
+    tracking run).
     """
 
     diagram: str = ""
@@ -98,6 +103,7 @@ class ServoSettings:
     duration: float = 0.0
     steady_window: float = 1.0
     max_lost_s: float = 2.0
+    local_minimum: LocalMinimumStop = dataclasses.field(default_factory=LocalMinimumStop)
 
     @property
     def is_tracking_run(self):
@@ -140,6 +146,10 @@ class ServoSettings:
         check_integer("max_steps", self.max_steps, minimum=1, maximum=MAX_STEPS)
         check_non_negative("stop_error", self.stop_error)
         check_positive("max_wall_s", self.max_wall_s, allow_inf=True)
+        if not isinstance(self.local_minimum, LocalMinimumStop):
+            raise ValueError(f"local_minimum: expected {{window_steps, min_decrease, "
+                             f"max_descent_ratio}}, got {self.local_minimum!r}")
+        self.local_minimum.Validate("local_minimum")
         if not isinstance(self.scheme, SCHEME_CONFIGS):
             raise ValueError(f"scheme: expected a scheme config (one of "
                              f"{', '.join(c.__name__ for c in SCHEME_CONFIGS)}), got "

@@ -19,12 +19,14 @@ the pose of the plate's frame O (= the link's frame) in the world.
 import dataclasses
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, SceneGraph
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import DiagramBuilder, OutputPort, PortDataType
+from pydrake.systems.primitives import ConstantValueSource
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from drake_vs.checks import check_shape
@@ -32,8 +34,8 @@ from drake_vs.models import ConfigureParser
 from drake_vs.scenes.arm import TARGET_PLATE_URL
 from drake_vs.systems.free_body_positions import FreeBodyPositions
 
-__all__ = ["AddMovingTarget", "AddOccluder", "ConnectPosedBody", "MovingBody",
-           "OCCLUDER_RGBA", "check_pose_port"]
+__all__ = ["AddMovingTarget", "AddOccluder", "AddStaticOccluder", "ConnectPosedBody",
+           "MovingBody", "OCCLUDER_RGBA", "check_pose_port", "partial_occluder_box"]
 
 # The occluder's colour: dark grey, unsaturated, so no disk colour matches it.
 OCCLUDER_RGBA = (0.15, 0.15, 0.15, 1.0)
@@ -182,3 +184,62 @@ def check_pose_port(caller, port_name, port):
         raise ValueError(f"{caller} {port_name}: the port "
                          f"{port.get_system().get_name()}.{port.get_name()} must carry "
                          f"a RigidTransform (an abstract-valued port)")
+
+
+def AddStaticOccluder(builder, *, scene_graph, X_WB, size, name="occluder"):
+    """AddOccluder at the fixed pose ``X_WB`` (a RigidTransform), from a
+    ConstantValueSource named ``{name}_pose``. Returns the MovingBody."""
+    source = builder.AddNamedSystem(f"{name}_pose", ConstantValueSource(
+        AbstractValue.Make(RigidTransform(X_WB))))
+    return AddOccluder(builder, scene_graph=scene_graph, X_WB=source.get_output_port(),
+                       size=size, name=name)
+
+
+def _segment_area(radius, offset):
+    """The area of the part of a disk of ``radius`` beyond a chord ``offset``
+    from its centre (in [−radius, radius])."""
+    return radius**2 * np.arccos(offset / radius) - offset * np.sqrt(radius**2 - offset**2)
+
+
+def partial_occluder_box(*, p_OD, radius, fraction, p_OC, standoff, thickness=0.002):
+    """A thin box parallel to the plate, ``standoff`` [m] in front of it (toward
+    +Z_O), that hides ``fraction`` of the disk centred on ``p_OD`` (in the plate's
+    face, z = 0 of O) from a camera centred on ``p_OC``: the disk's part beyond
+    a chord, on its outer side (away from O's origin), so the rest of the target
+    stays in view.
+
+    The chord's offset d from the disk's centre makes the segment's area
+    r² acos(d/r) − d √(r² − d²) equal to fraction · π r² (bisection: the area
+    falls as d grows). The camera's rays through the chord meet the plane
+    z = standoff on the chord scaled by s = 1 − standoff / z_C about the camera
+    (a homothety), so the box's inner edge lies there and the box covers the
+    segment's shadow with margin on its other three sides.
+
+    Returns:
+        (X_OB, size): the box's centre frame in O (x outward, z = +Z_O) and its
+        sides [m].
+    """
+    p_OD, p_OC = np.asarray(p_OD, dtype=float), np.asarray(p_OC, dtype=float)
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"partial_occluder_box fraction: must be in (0, 1), got "
+                         f"{fraction!r}")
+    if not p_OC[2] > standoff + thickness:
+        raise ValueError(f"partial_occluder_box p_OC: the camera (z = {p_OC[2]:g} m) "
+                         f"must be in front of the box (z = {standoff:g} m)")
+    outward = np.array([p_OD[0], p_OD[1], 0.0])
+    outward = (outward / np.linalg.norm(outward) if np.linalg.norm(outward) > 1e-9
+               else np.array([1.0, 0.0, 0.0]))
+    lo, hi = -radius, radius
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = ((mid, hi) if _segment_area(radius, mid) > fraction * np.pi * radius**2
+                  else (lo, mid))
+    p_chord = p_OD + 0.5 * (lo + hi) * outward
+    scale = 1.0 - standoff / p_OC[2]
+    p_edge = p_chord + (p_OC - p_chord) * standoff / p_OC[2]
+    width = scale * 2.0 * radius + radius  # Beyond the segment's far side.
+    length = scale * 2.0 * radius + 2.0 * radius
+    along = np.cross([0.0, 0.0, 1.0], outward)
+    X_OB = RigidTransform(RotationMatrix(np.column_stack([outward, along, [0, 0, 1.0]])),
+                          p_edge + 0.5 * width * outward)
+    return X_OB, np.array([width, length, thickness])

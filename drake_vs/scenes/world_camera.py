@@ -28,6 +28,7 @@ from pydrake.systems.sensors import CameraConfig
 
 from drake_vs.checks import check_integer, check_positive, check_shape
 from drake_vs.scenes.arm_station import RENDERER_NAME
+from drake_vs.scenes.rgbd_camera import renderer_fields
 
 __all__ = [
     "EYE_TO_HAND_AIM_W",
@@ -79,7 +80,8 @@ EYE_TO_HAND_X_WC = look_at(EYE_TO_HAND_EYE_W, EYE_TO_HAND_AIM_W)
 
 
 def world_camera_config(*, name, X_WC=EYE_TO_HAND_X_WC, width=640, height=480,
-                        fov_y_deg=45.0, z_near=0.05, z_far=3.0, depth=True):
+                        fov_y_deg=45.0, z_near=0.05, z_far=3.0, depth=True,
+                        renderer=RENDERER_NAME):
     """A ``CameraConfig`` of an RGB-D camera fixed in the world at ``X_WC``.
 
     Args:
@@ -90,9 +92,10 @@ def world_camera_config(*, name, X_WC=EYE_TO_HAND_X_WC, width=640, height=480,
         fov_y_deg: the vertical field of view [deg], in (0, 180).
         z_near, z_far: the clipping (and depth) range [m], 0 < z_near < z_far.
         depth: whether the sensor renders depth.
+        renderer: "vtk", "gl" or "auto" (``rgbd_camera.resolve_renderer``).
 
     Returns:
-        The CameraConfig (renderer "vtk", ``RenderEngineVtk``), for
+        The CameraConfig (``RenderEngineVtk`` by default), for
         ``AddRgbdCamera`` / ``AddDiskCamera`` with a plant and scene graph.
 
     Raises:
@@ -115,5 +118,5 @@ def world_camera_config(*, name, X_WC=EYE_TO_HAND_X_WC, width=640, height=480,
     X_PB.base_frame = "world"
     return CameraConfig(name=name, width=width, height=height,
                         focal=CameraConfig.FovDegrees(y=fov_y_deg), depth=bool(depth),
-                        z_near=z_near, z_far=z_far, renderer_name=RENDERER_NAME,
-                        renderer_class="RenderEngineVtk", X_PB=X_PB)
+                        z_near=z_near, z_far=z_far, X_PB=X_PB,
+                        **renderer_fields(renderer))

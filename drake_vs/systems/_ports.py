@@ -37,17 +37,18 @@ class PackedLayout:
         if len({name for name, _ in self.named_sizes}) != len(self._slices):
             raise ValueError(f"PackedLayout: repeated part names in {self.named_sizes}")
         self.size = start
+        self._names = {name: None for name, _ in self.named_sizes}.keys()
 
     def write(self, output, /, **parts):
         """Writes every part (name=1-D sequence of its size) into the BasicVector
         ``output`` of size ``self.size``."""
-        if len(parts) != len(self._slices):
+        if parts.keys() != self._names:
             raise ValueError(f"PackedLayout.write: parts {sorted(parts)}, expected "
                              f"{[name for name, _ in self.named_sizes]}")
         packed = output.get_mutable_value()
         for name, part, size in self._slices:
             value = parts[name]
-            if len(value) != size:
+            if len(value) != size:  # A scalar would be broadcast silently.
                 raise ValueError(f"PackedLayout.write: part {name!r} has {len(value)} "
                                  f"entries, expected {size}")
             packed[part] = value

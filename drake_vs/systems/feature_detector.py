@@ -120,7 +120,8 @@ class FeatureDetector(Diagram):
         depth_radius_px: radius of the pixel disk whose depths are sampled.
         pixel_offset: added to pixel indices to get the camera model's image
             coordinates. The default, ``RENDERED_PIXEL_OFFSET``, is right for
-            images rendered by Drake's RenderEngineVtk; use 0 for images whose
+            images rendered by Drake's RenderEngineVtk (and RenderEngineGl,
+            whose centroids agree with VTK's); use 0 for images whose
             pixel (i, j) is centred on the model's (i, j).
     """
 

@@ -58,6 +58,8 @@ class FreeFlyingCamera(LeafSystem):
             "FreeFlyingCamera max_linear_speed", max_linear_speed, allow_inf=True)
         self._max_angular_speed = check_positive(
             "FreeFlyingCamera max_angular_speed", max_angular_speed, allow_inf=True)
+        self._unlimited = (math.isinf(self._max_linear_speed)
+                           and math.isinf(self._max_angular_speed))
         initial = np.append(X_WC_initial.GetAsMatrix34().ravel(), 0.0)
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self._twist_port = self.DeclareVectorInputPort("camera_twist", 6)
@@ -76,11 +78,12 @@ class FreeFlyingCamera(LeafSystem):
     def _applied(self, context):
         """(the twist applied, the factor it is of the command)."""
         v_c = self._twist_port.Eval(context)
-        with np.errstate(over="ignore"):  # An overflow is what this test is for.
-            squared_norm = v_c @ v_c
-        if not math.isfinite(squared_norm):  # A NaN or inf entry (or an overflow).
-            return np.zeros(6), 0.0
-        if np.isinf(self._max_linear_speed) and np.isinf(self._max_angular_speed):
+        # In Python floats, which overflow to inf without a warning (an overflow
+        # is what this test is for).
+        a, b, c, d, e, f = v_c.tolist()
+        if not math.isfinite(a * a + b * b + c * c + d * d + e * e + f * f):
+            return np.zeros(6), 0.0  # A NaN or inf entry (or an overflow).
+        if self._unlimited:
             return v_c, 1.0
         v, scale = saturate_twist(v_c, self._max_linear_speed, self._max_angular_speed)
         return v, float(scale)
@@ -104,7 +107,7 @@ class FreeFlyingCamera(LeafSystem):
 
     def _Update(self, context, discrete_state):
         # The pose now is the one the controller sampled (the port is cached).
-        state = discrete_state.get_mutable_vector(self._state_index).get_mutable_value()
+        state = discrete_state.get_mutable_value(self._state_index)
         state[:_POSE_SIZE] = self._pose_port.Eval(context).GetAsMatrix34().ravel()
         state[_POSE_SIZE] = context.get_time()
 

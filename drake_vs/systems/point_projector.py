@@ -24,14 +24,16 @@ class _Projection(LeafSystem):
             "measurement", layout.size, self._CalcMeasurement,
             prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareAbstractOutputPort(
-            "X_CO", rigid_transform_value,
-            lambda context, output: output.set_value(self._X_CO(context)),
+            "X_CO", rigid_transform_value, self._CalcPose,
             prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _X_CO(self, context):
         X_WO = (self._X_WO_port.Eval(context)
                 if self._X_WO_port.HasValue(context) else self._X_WO_default)
         return self._X_WC_port.Eval(context).InvertAndCompose(X_WO)
+
+    def _CalcPose(self, context, output):
+        output.set_value(self._X_CO(context))
 
     def _CalcMeasurement(self, context, output):
         s, Z = project_points(self._X_CO(context).GetAsMatrix4(), self._p_OP)

@@ -116,7 +116,8 @@ class VisualServoController(LeafSystem):
         return [gain]
 
     def _Gain(self, context, e):
-        """λ for the error e, from the context's parameter."""
+        """λ for the error e (not read for a constant gain), from the context's
+        parameter."""
         parameter = context.get_numeric_parameter(self._gain_index)
         if not self._adaptive:
             return parameter.GetAtIndex(0)
@@ -129,7 +130,7 @@ class VisualServoController(LeafSystem):
         cond = (self._cond_port.Eval(context)[0]
                 if self._cond_port.HasValue(context) else None)
         s, s_star = self._s_port.Eval(context), self._s_star_port.Eval(context)
-        gain = self._Gain(context, s - s_star)
+        gain = self._Gain(context, s - s_star if self._adaptive else None)
         command = servo_step(
             s, s_star, self._L_pinv_port.Eval(context).reshape(6, self._k), gain,
             visible=visible, condition_number=cond,
@@ -139,11 +140,9 @@ class VisualServoController(LeafSystem):
             max_condition_number=self._max_condition_number,
             error_time_derivative=(self._de_dt_port.Eval(context)
                                    if self._de_dt_port.HasValue(context) else None))
-        discrete_state.get_mutable_vector(self._twist_index).SetFromVector(
-            command.camera_twist)
-        discrete_state.get_mutable_vector(self._error_index).SetFromVector(command.error)
-        discrete_state.get_mutable_vector(self._status_index).SetAtIndex(
-            0, float(command.status))
+        discrete_state.set_value(self._twist_index, command.camera_twist)
+        discrete_state.set_value(self._error_index, command.error)
+        discrete_state.set_value(self._status_index, [float(command.status)])
         if self._adaptive and command.status == ServoStatus.FEATURES_LOST:
             gain = self._Gain(context, command.error)  # s − s* may hold a NaN.
-        discrete_state.get_mutable_vector(self._gain_state_index).SetAtIndex(0, gain)
+        discrete_state.set_value(self._gain_state_index, [gain])
