@@ -1,11 +1,13 @@
 """Fig. 34.6 (34.2.4): IBVS with L̂ = L_e reaching a local minimum, e ≠ 0 with
 v_c = 0, and the ``local_minimum`` status that reports it. The minimum is checked
 without the project's interaction matrices: L by finite differences of the
-projection, ‖e‖² around the final pose by moving the camera."""
+projection, ‖e‖² around the final pose by moving the camera. The batched engine
+stops there too."""
 
 import numpy as np
 import pytest
 
+from drake_vs.batch import simulate_summaries, simulate_traces
 from drake_vs.diagrams.free_camera import load_scenario, resolve, simulate
 from drake_vs.features.points import project_points
 from drake_vs.spatial import homogeneous, inverse_pose, rotation_from_theta_u, se3_exp
@@ -86,3 +88,15 @@ def test_the_other_interaction_choices_converge_from_the_same_start(mode):
     # their slow final convergence.
     summary = simulate(_scenario(mode)).summary
     assert summary["status"] == "converged", summary
+
+
+def test_the_batched_engine_stops_at_the_same_minimum(reached):
+    result, _, _, _ = reached
+    [batched] = simulate_traces([_scenario()])
+    assert batched.summary["status"] == "local_minimum"
+    assert len(batched.trace) == len(result.trace)
+    np.testing.assert_allclose(batched.trace["e_norm"], result.trace["e_norm"],
+                               rtol=0.0, atol=1e-9)
+    [row] = simulate_summaries([_scenario()])
+    assert row["status"] == "local_minimum" and row["steps"] == len(result.trace)
+    assert row["e_norm_final"] == pytest.approx(result.summary["final_error"], rel=1e-9)
