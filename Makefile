@@ -33,6 +33,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_joint_laws.py
 	$(PY) benchmarks/bench_quadrotor.py
 	$(PY) benchmarks/bench_batch.py
+	$(PY) benchmarks/bench_fiducials.py
 	$(PY) benchmarks/bench_arm_renderers.py  # VTK vs GL: needs an X display (xvfb-run -a make bench)
 
 # Every shipped campaign (campaigns/*.yaml) into $(OUT)/campaigns/<name>/; rerun to

@@ -154,10 +154,10 @@ def _kinematics():
                          tool_markers=True, q_initial=np.zeros(6))
 
 
-def _probe(setup):
+def _probe(setup, distortion=None):
     return RenderedProbe(camera_config=setup.camera_config, camera=setup.camera,
                          q_initial=setup.q_initial, X_WO=None, moving_target=True,
-                         tool_markers=True)
+                         tool_markers=True, distortion=distortion)
 
 
 def _law_extrinsics(scenario, setup, probe):
@@ -183,7 +183,7 @@ def build(scenario, *, meshcat=None):
     the fixed camera) and ``q``, ``limited_joint``, ``velocity_command``,
     ``joint_margins`` (direct law)."""
     setup = resolve(scenario)
-    probe = _probe(setup)
+    probe = _probe(setup, scenario.lens_distortion)
     taught = teach_eye_to_hand_goal(
         probe, p_MP=TOOL_MARKER_POINTS_M, q_desired=setup.q_desired,
         q_initial=setup.q_initial, X_CM_desired=setup.X_CdM,
@@ -196,7 +196,7 @@ def build(scenario, *, meshcat=None):
                             time_step=scenario.time_step, pd_gains=scenario.pd_gains)
     _, _, measurements = AddDiskCamera(
         builder, config=setup.camera_config, camera=setup.camera, plant=station.plant,
-        scene_graph=station.scene_graph)
+        scene_graph=station.scene_graph, distortion=scenario.lens_distortion)
     X_WC = builder.AddNamedSystem("X_WC", ConstantValueSource(
         AbstractValue.Make(setup.X_WC))).get_output_port()
     X_CM = _add_true_marker_pose(builder, station, X_WC)

@@ -141,7 +141,8 @@ def teach(scenario, setup=None):
     setup = setup or resolve(scenario)
     return teach_arm_goal(p_OP=TARGET_POINTS_O, X_WO=setup.X_WO, X_CdO=setup.X_CdO,
                           q_initial=setup.q_initial, camera_config=setup.camera_config,
-                          camera=setup.camera, source=scenario.desired_features)
+                          camera=setup.camera, source=scenario.desired_features,
+                          distortion=scenario.lens_distortion)
 
 
 def build(scenario, *, meshcat=None, taught=None):
@@ -175,7 +176,7 @@ def build(scenario, *, meshcat=None, taught=None):
                                  occlusion=scenario.occlusion, p_OP=TARGET_POINTS_O)
     sensor, _, measurements = AddDiskCamera(
         builder, config=setup.camera_config, camera=setup.camera, plant=station.plant,
-        scene_graph=station.scene_graph)
+        scene_graph=station.scene_graph, distortion=scenario.lens_distortion)
     measurements, fault_outputs = AddArmFaults(
         builder, faults=scenario.faults, measurements=measurements, period=scenario.period,
         camera=setup.camera, scene_graph=station.scene_graph, X_WO=setup.X_WO,
@@ -246,7 +247,8 @@ def _camera_mount(scenario, setup, station, taught):
         "camera_mount", scenario.camera_mount, X_NC=X_NC, p_OP=TARGET_POINTS_O,
         make_probe=lambda: RenderedProbe(camera_config=setup.camera_config,
                                          camera=setup.camera,
-                                         q_initial=setup.q_initial, X_WO=setup.X_WO),
+                                         q_initial=setup.q_initial, X_WO=setup.X_WO,
+                                         distortion=scenario.lens_distortion),
         q_center=setup.q_initial if taught.q_desired is None else taught.q_desired,
         lower=station.position_lower_limits, upper=station.position_upper_limits)
     return flange, X_NC_hat, X_NC

@@ -118,6 +118,13 @@ CASES = {
     "camera_mount": (1, SKIP, SKIP),  # A mapping: Extrinsics' cases.
     "renderer": (["gl"], SKIP, "opengl"),  # A string: nothing to be non-finite.
     "faults": (1, SKIP, SKIP),  # A mapping: ArmFaults' cases.
+    "lens_distortion": (1, SKIP, SKIP),  # A mapping: LensDistortion's cases.
+    # LensDistortion: each coefficient |k| ≤ 1, |p| ≤ 0.1.
+    "k1": ("barrel", NAN, 1.5),
+    "k2": ([0.1], INF, -2.0),
+    "p1": ("off", NAN, 0.2),
+    "p2": (True, INF, -0.5),
+    "k3": ("some", NAN, 3.0),
     # ArmFaults (feature_noise_px and noise_seed as free_camera's, above).
     "dropout_probability": ("often", NAN, 1.0),  # 1: never a frame seen.
     "occluded_disk": ("blue", INF, 4),  # The plate has disks 0–3.
@@ -350,6 +357,9 @@ SPECIFIC = {
                                   "scheme.interaction", "a string"),
     "pd_gains_kp_scalar": (ARM + "pd_gains: {kp: 4000}\n", "pd_gains.kp", "a list"),
     "pd_gains_kp_fast": (ARM + "pd_gains: {kp: [fast]}\n", "pd_gains.kp[0]"),
+    # Within its bound, but the radius folds over inside the 45° image (r ≈ 0.7).
+    "lens_distortion_folds": (ARM + "lens_distortion: {k1: -0.9}\n",
+                              "lens_distortion.k1", "not invertible"),
     "rotation_not_tagged": (_sub(ARM, "rotation: !Rpy {deg: [0, 0, 180]}",
                                  "rotation: {deg: [0, 0, 180]}"), "X_WO.rotation.deg"),
     # 2. Keys given twice, at the top and in a tagged mapping.
@@ -407,6 +417,12 @@ SPECIFIC = {
     "moments_collinear": (_tutorial("!IbvsMoments {}",
                                     "[[-0.1, 0, 0], [0, 0, 0], [0.1, 0, 0]]"),
                           "target_points", "line"),
+    "ellipse_4_points": (_tutorial("!IbvsEllipse {}", SQUARE), "target_points",
+                         "ibvs_ellipse", "at least 5"),
+    "ellipse_hyperbola": (_tutorial("!IbvsEllipse {}",
+                                    "[[0.1, 0.1, 0], [0.2, 0.05, 0], [0.05, 0.2, 0], "
+                                    "[-0.1, -0.1, 0], [-0.2, -0.05, 0], [-0.05, -0.2, 0]]"),
+                          "target_points", "no ellipse"),
     "homography_3_points": (_tutorial("!Hybrid25dHomography {}",
                                       "[[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0]]"),
                             "target_points", "at least 4"),

@@ -29,6 +29,14 @@ from drake_vs.estimation.hand_eye import (
     calibrate_eye_to_hand,
 )
 from drake_vs.estimation.pnp import PNP_METHODS, PnpResult, estimate_pose_pnp
+from drake_vs.estimation.square_pnp import (
+    SquarePnpResult,
+    SquarePoseCandidate,
+    SquarePoseChoice,
+    choose_square_marker_pose,
+    estimate_square_marker_poses,
+    square_marker_corners,
+)
 from drake_vs.estimation.status import EstimationStatus
 from drake_vs.estimation.stereo import StereoResult, triangulate_stereo
 
@@ -41,14 +49,20 @@ __all__ = [
     "HomographyResult",
     "PNP_METHODS",
     "PnpResult",
+    "SquarePnpResult",
+    "SquarePoseCandidate",
+    "SquarePoseChoice",
     "StereoResult",
     "best_rotation",
     "calibrate_eye_in_hand",
     "calibrate_eye_to_hand",
+    "choose_square_marker_pose",
     "decompose_homography",
     "estimate_essential",
     "estimate_homography",
     "estimate_pose_pnp",
+    "estimate_square_marker_poses",
     "normalize_homography",
+    "square_marker_corners",
     "triangulate_stereo",
 ]

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from drake_vs.camera_model import PinholeCamera
 from drake_vs.checks import check_choice, check_non_negative, check_range, check_shape
 from drake_vs.loops.robots import check_joint_law
 from drake_vs.loops.scenario import ServoSettings
@@ -18,6 +19,7 @@ from drake_vs.scenes.arm import (
 )
 from drake_vs.scenes.arm_station import ARM_DYNAMICS, PdGains
 from drake_vs.scenes.rgbd_camera import resolve_renderer
+from drake_vs.vision.distortion import LensDistortion
 
 __all__ = ["ArmSettings"]
 
@@ -43,7 +45,10 @@ class ArmSettings(ServoSettings):
     fixed): "vtk" (RenderEngineVtk, headless), "gl" (RenderEngineGl: refused
     where no X display works) or "auto" (gl where one works, else vtk). One
     process renders with one of them: VTK then GL in the same process ends it
-    with an X error.
+    with an X error. ``lens_distortion`` (k1, k2, p1, p2, k3, OpenCV's model; all
+    zero by default: none) distorts the rendered images as that lens would, and
+    the detector removes it with the same coefficients (the calibrated lens);
+    it must be invertible over the image (``LensDistortion.Validate``).
     """
 
     gain: float = 3.0
@@ -64,6 +69,7 @@ class ArmSettings(ServoSettings):
     position_limit_time_constant: float = 0.1
     joint_limit: JointLimitStop = dataclasses.field(default_factory=JointLimitStop)
     renderer: str = "vtk"
+    lens_distortion: LensDistortion = dataclasses.field(default_factory=LensDistortion)
 
     def ValidateArmSettings(self, diagram_name):
         """Checks ServoSettings' fields and these; returns q_initial (6,)."""
@@ -97,6 +103,8 @@ class ArmSettings(ServoSettings):
             raise ValueError(f"image_size: expected [width, height], got "
                              f"{self.image_size!r}")
         check_image_size("image_size", *self.image_size, sides=("[0]", "[1]"))
+        self.lens_distortion.Validate("lens_distortion", PinholeCamera.FromFovY(
+            *self.image_size, self.fov_y_deg))
         q = check_shape("q_initial", self.q_initial, (6,))
         for i, (q_i, lower, upper) in enumerate(zip(q, VIPER850_POSITION_LOWER,
                                                      VIPER850_POSITION_UPPER)):

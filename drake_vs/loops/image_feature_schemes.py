@@ -8,6 +8,7 @@ import numpy as np
 
 from drake_vs.features.centroid import centroid_feature, centroid_interaction_matrix
 from drake_vs.features.depth_scaled import depth_scaled_features_from_points
+from drake_vs.features.ellipse import ellipse_features_from_points
 from drake_vs.features.feature_set import FeatureSet
 from drake_vs.features.lines import polygon_edge_line_features_from_points
 from drake_vs.features.moments import moment_features_from_points
@@ -57,6 +58,10 @@ def _lines(config):
 
 def _moments(config):
     return _feature_set_of(moment_features_from_points)
+
+
+def _ellipse(config):
+    return functools.partial(ellipse_features_from_points, invalid="nan")
 
 
 def _image_feature_scheme(family, builder, config, goal, measurements, settings):
@@ -137,4 +142,5 @@ IMAGE_FEATURE_SCHEMES = {
     configs.IbvsStereo: functools.partial(_image_feature_scheme, _stereo),
     configs.IbvsLines: functools.partial(_image_feature_scheme, _lines),
     configs.IbvsMoments: functools.partial(_image_feature_scheme, _moments),
+    configs.IbvsEllipse: functools.partial(_image_feature_scheme, _ellipse),
 }

@@ -19,14 +19,16 @@ class RenderedProbe:
         q_initial: (6,) the arm's q until ``detect`` sets one.
         station_options: AddArmStation's other arguments (``X_WO``,
             ``moving_target``, ``tool_markers``).
+        distortion: the camera's LensDistortion (AddDiskCamera's), or None.
     """
 
-    def __init__(self, *, camera_config, camera, q_initial, **station_options):
+    def __init__(self, *, camera_config, camera, q_initial, distortion=None,
+                 **station_options):
         builder = DiagramBuilder()
         self.station = AddArmStation(builder, q_initial=q_initial, **station_options)
         _, self._detector, _ = AddDiskCamera(
             builder, config=camera_config, camera=camera, plant=self.station.plant,
-            scene_graph=self.station.scene_graph)
+            scene_graph=self.station.scene_graph, distortion=distortion)
         builder.ExportInput(self.station.velocity_command, "unused_velocity")
         self._diagram = builder.Build()
         self._context = self._diagram.CreateDefaultContext()

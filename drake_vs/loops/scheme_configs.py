@@ -38,6 +38,7 @@ __all__ = [
     "Hybrid25d",
     "Hybrid25dHomography",
     "HybridTcXg",
+    "IbvsEllipse",
     "IbvsLines",
     "IbvsMoments",
     "IbvsPoints",
@@ -300,6 +301,16 @@ class IbvsMoments(_ImageFeatures):
 
 
 @dataclasses.dataclass
+class IbvsEllipse(_ImageFeatures):
+    """The ellipse (x_g, y_g, n20, n11, n02) of a circle (34.2.7), fitted to the
+    target points on its rim: 5 of 6 dof, all but the rotation about its normal."""
+
+    name: typing.ClassVar[str] = "ibvs_ellipse"
+    min_points: typing.ClassVar[int] = 5
+    points_for: typing.ClassVar[str] = "a conic through a circle's rim"
+
+
+@dataclasses.dataclass
 class Centroid:
     """Gaze control (Fig. 34.16): s = (x̄, ȳ), the centroid of the image points
     (k = 2), toward the centroid of s*; L̂ the mean of the points' L_x (34.12)
@@ -319,6 +330,6 @@ class Centroid:
 
 SCHEME_CONFIGS = (IbvsPoints, PbvsCto, PbvsCstarTc, Partitioned, Switching, Hybrid25d,
                   Hybrid25dHomography, HybridTcXg, IbvsPolar, IbvsSpherical, IbvsUvz,
-                  IbvsStereo, IbvsLines, IbvsMoments, Centroid)
+                  IbvsStereo, IbvsLines, IbvsMoments, IbvsEllipse, Centroid)
 
 SchemeConfig = typing.Union[SCHEME_CONFIGS]

@@ -35,7 +35,8 @@ class TaughtGoal:
     q_desired: np.ndarray | None
 
 
-def teach_arm_goal(*, p_OP, X_WO, X_CdO, q_initial, camera_config, camera, source):
+def teach_arm_goal(*, p_OP, X_WO, X_CdO, q_initial, camera_config, camera, source,
+                   distortion=None):
     """Teaches the arm's goal; ``source`` is "taught" or "model".
 
     Args:
@@ -43,13 +44,14 @@ def teach_arm_goal(*, p_OP, X_WO, X_CdO, q_initial, camera_config, camera, sourc
         X_WO: the target in the world; X_CdO: the desired target pose in C.
         q_initial: the arm's start.
         camera_config: the wrist CameraConfig; camera: the detector's intrinsics.
+        distortion: the camera's LensDistortion (taught through the lens), or None.
 
     Raises:
         ValueError: if X_CO_desired is unreachable (taught) or the disks are not
             all seen (and ranged) at the desired or the initial configuration.
     """
     probe = RenderedProbe(camera_config=camera_config, camera=camera,
-                          q_initial=q_initial, X_WO=X_WO)
+                          q_initial=q_initial, X_WO=X_WO, distortion=distortion)
     station, detect = probe.station, probe.detect
     try:
         q_desired = solve_camera_ik(station.plant, station.arm, station.camera_frame,

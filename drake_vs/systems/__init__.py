@@ -8,11 +8,13 @@ from drake_vs.systems.estimators import HomographyEstimator, PoseEstimator
 from drake_vs.systems.feature_detector import FeatureDetector
 from drake_vs.systems.feature_noise import FeatureNoise
 from drake_vs.systems.feature_trajectory import FeatureTrajectorySource
+from drake_vs.systems.fiducial_detector import FiducialDetector
 from drake_vs.systems.frame_pose import FramePoseFromPositions
 from drake_vs.systems.free_body_positions import FreeBodyPositions
 from drake_vs.systems.free_flying_camera import FreeFlyingCamera
 from drake_vs.systems.interaction_matrix_estimator import InteractionMatrixEstimator
 from drake_vs.systems.joint_space_mapper import JointSpaceMapper
+from drake_vs.systems.lens_distortion import LensDistortionStage
 from drake_vs.systems.lqg_servo_controller import LqgServoController
 from drake_vs.systems.meshcat_pose import MeshcatPoseSetter
 from drake_vs.systems.numerical_interaction_estimator import NumericalInteractionEstimator
@@ -46,6 +48,7 @@ __all__ = [
     "FeatureDetector",
     "FeatureNoise",
     "FeatureTrajectorySource",
+    "FiducialDetector",
     "FeaturesFromPose",
     "FeaturesFromVectors",
     "FramePoseFromPositions",
@@ -55,6 +58,7 @@ __all__ = [
     "ImuAttitude",
     "InteractionMatrixEstimator",
     "JointSpaceMapper",
+    "LensDistortionStage",
     "LqgServoController",
     "MeshcatPoseSetter",
     "NumericalInteractionEstimator",

@@ -32,11 +32,12 @@ normal from the line of sight). For R = 0.02 m, f = 580 px, θ = 40° that is
 disk and shrinks as (R/Z)², so it is small for small (or distant) disks. It is
 a smooth, consistent offset, so a visual-servoing loop that learns its desired
 features s* from an image taken at the goal pose sees no error from it at
-convergence.
+convergence; ``drake_vs.vision.ellipse_centre.corrected_disk_centres`` removes it
+from each blob's ellipse (``second_moments=True``) and the disks' plane normal.
 """
 
 import dataclasses
-from typing import Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import cv2
 import numpy as np
@@ -56,12 +57,17 @@ class DiskDetections:
             not found.
         area: (N,) blob areas in pixels (the soft weight's sum); 0 where not found.
         found: (N,) bool.
+        second_moments: (N, 3) the blob's centred moments (μ20, μ11, μ02) / area
+            in px² (of the same weight as uv; 0 where not found), for the
+            ellipse features of ``drake_vs.vision.ellipse_centre``; None unless
+            ``detect_disks(..., second_moments=True)``.
     """
 
     names: Tuple[str, ...]
     uv: np.ndarray
     area: np.ndarray
     found: np.ndarray
+    second_moments: Optional[np.ndarray] = None
 
     def __len__(self):
         return len(self.names)
@@ -133,16 +139,16 @@ def _soft_centroid(rgb, hsv, color, blob):
         weight[core > 0] = 1.0
     m = cv2.moments(weight, binaryImage=False)
     if m["m00"] <= 0:
-        return None, 0.0
+        return None, 0.0, m
     # Pixel (row i, column j) has its centre at (u, v) = (j, i): no half-pixel
     # offset, which is exactly what OpenCV's moments use.
     uv = np.array([x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]])
-    return uv, float(m["m00"])
+    return uv, float(m["m00"]), m
 
 
 def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
                  min_area_px: float = 12.0, max_aspect: float = 6.0,
-                 soft: bool = True) -> DiskDetections:
+                 soft: bool = True, second_moments: bool = False) -> DiskDetections:
     """Finds one disk per colour and its sub-pixel centroid.
 
     For each colour, the HSV mask is split into 8-connected components; those
@@ -159,6 +165,8 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
         max_aspect: largest accepted ratio of the blob's principal axes.
         soft: refine with the chroma-weighted (anti-aliasing aware) centroid;
             False gives the plain binary moments of the component.
+        second_moments: also return each blob's centred second moments
+            (``DiskDetections.second_moments``); uv, area and found are the same.
 
     Returns:
         DiskDetections, in the order of ``colors``; never NaN.
@@ -171,6 +179,7 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
     uv = np.zeros((n, 2))
     area = np.zeros(n)
     found = np.zeros(n, dtype=bool)
+    mu = np.zeros((n, 3))
     candidates = any_color_mask(hsv, colors)
     windows = color_windows(hsv, candidates, search_windows(candidates), colors)
     for k, color in enumerate(colors):
@@ -183,16 +192,18 @@ def detect_disks(rgb, colors: Sequence[DiskColor] = DEFAULT_COLORS, *,
             if x <= 0 or y <= 0 or x + w >= W or y + h >= H:
                 break                               # cut by the border: lost
             if soft:
-                centre, a = _soft_centroid(rgb, hsv, color, blob)
+                centre, a, m = _soft_centroid(rgb, hsv, color, blob)
             else:
                 m = cv2.moments(blob.component(), binaryImage=True)
                 centre = np.array([x + m["m10"] / m["m00"], y + m["m01"] / m["m00"]])
                 a = float(m["m00"])
             if centre is not None and np.all(np.isfinite(centre)):
                 uv[k], area[k], found[k] = centre, a, True
+                if second_moments:
+                    mu[k] = (m["mu20"] / a, m["mu11"] / a, m["mu02"] / a)
             break
     return DiskDetections(names=tuple(c.name for c in colors), uv=uv, area=area,
-                          found=found)
+                          found=found, second_moments=mu if second_moments else None)
 
 
 def depth_at(depth_image, uv, radius_px: float = 2.0):
