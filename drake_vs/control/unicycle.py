@@ -22,6 +22,7 @@ import numpy as np
 from drake_vs.checks import check_finite, check_positive, check_shape
 
 __all__ = [
+    "check_drive",
     "camera_point_jacobian",
     "check_polar_gains",
     "polar_coordinates",
@@ -108,6 +109,16 @@ def polar_coordinates(x, y, theta, goal):
     alpha = wrap_angle(math.atan2(dy, dx) - theta_r) if rho > 0.0 else 0.0
     beta = wrap_angle(-theta_r - alpha)
     return rho, alpha, beta
+
+
+def check_drive(name, *, wheel_radius, axle_width, max_wheel_speed, max_pan_rate):
+    """The wheels and limits of a unicycle base with a pan joint, checked once for
+    every system that takes them (``name`` prefixes each error): (r, b, the
+    largest wheel speed, the largest pan rate), the limits > 0 or inf."""
+    return (check_positive(f"{name} wheel_radius", wheel_radius),
+            check_positive(f"{name} axle_width", axle_width),
+            check_positive(f"{name} max_wheel_speed", max_wheel_speed, allow_inf=True),
+            check_positive(f"{name} max_pan_rate", max_pan_rate, allow_inf=True))
 
 
 def check_polar_gains(k_rho, k_alpha, k_beta, *, strong=True):

@@ -7,7 +7,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.checks import check_finite, check_positive, check_shape
-from drake_vs.control.unicycle import unicycle_step
+from drake_vs.control.unicycle import check_drive, unicycle_step
 from drake_vs.systems._ports import rigid_transform_value
 
 __all__ = ["UnicycleBase"]
@@ -82,14 +82,11 @@ class UnicycleBase(LeafSystem):
         super().__init__()
         name = "UnicycleBase"
         self._period = check_positive(f"{name} period", period)
-        self._r = check_positive(f"{name} wheel_radius", wheel_radius)
-        self._b = check_positive(f"{name} axle_width", axle_width)
+        self._r, self._b, self._max_wheel_speed, self._max_pan_rate = check_drive(
+            name, wheel_radius=wheel_radius, axle_width=axle_width,
+            max_wheel_speed=max_wheel_speed, max_pan_rate=max_pan_rate)
         self._d = check_finite(f"{name} pan_offset", pan_offset)
         self._h = check_positive(f"{name} mast_height", mast_height)
-        self._max_wheel_speed = check_positive(f"{name} max_wheel_speed",
-                                               max_wheel_speed, allow_inf=True)
-        self._max_pan_rate = check_positive(f"{name} max_pan_rate", max_pan_rate,
-                                            allow_inf=True)
         if not isinstance(pan_joint, bool):
             raise ValueError(f"{name} pan_joint: must be True or False, got "
                              f"{pan_joint!r}")

@@ -13,7 +13,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_vs.checks import check_choice, check_finite, check_positive
 from drake_vs.control.status import ServoStatus
-from drake_vs.control.unicycle import check_polar_gains
+from drake_vs.control.unicycle import check_drive, check_polar_gains
 from drake_vs.control.wheeled_base import (
     WHEELED_BASE_LAWS,
     base_polar_coordinates,
@@ -99,12 +99,9 @@ class WheeledBaseServoLaw(LeafSystem):
         self._stop_position = check_finite(f"{name} stop_position", stop_position)
         self._stop_heading = check_finite(f"{name} stop_heading", stop_heading)
         self._park_radius = check_finite(f"{name} park_radius", park_radius)
-        self._r = check_positive(f"{name} wheel_radius", wheel_radius)
-        self._b = check_positive(f"{name} axle_width", axle_width)
-        self._max_wheel_speed = check_positive(f"{name} max_wheel_speed",
-                                               max_wheel_speed, allow_inf=True)
-        self._max_pan_rate = check_positive(f"{name} max_pan_rate", max_pan_rate,
-                                            allow_inf=True)
+        self._r, self._b, self._max_wheel_speed, self._max_pan_rate = check_drive(
+            name, wheel_radius=wheel_radius, axle_width=axle_width,
+            max_wheel_speed=max_wheel_speed, max_pan_rate=max_pan_rate)
         self._X_CO_port = self.DeclareAbstractInputPort(
             "X_CO", AbstractValue.Make(RigidTransform()))
         self._valid_port = self.DeclareVectorInputPort("valid", 1)
